@@ -12,6 +12,8 @@ docstring gives its method in full, its sources and the checks it passes:
    second-order shock-expansion method of Syvertson & Dennis (NACA TN 3527 / Report 1328, 1957;
    thesis Eq. 3.132–3.142): a sharp tip cone read from the cone table, then Prandtl–Meyer corners
    and frusta relaxing towards their tangent cones; normal force, its moments and wave drag.
+   Boattails take their lift from linear theory (:mod:`.linear`: :func:`crossflow_loading`,
+   Tsien's cross-flow march of supersonic doublets, checked against his closed-form cone).
 
 3. **Fins** (:mod:`.fins`: :func:`fin_supersonic`, :func:`busemann_arrays`,
    :func:`strip_pressure_difference`, :func:`subsonic_edge_factor`): Busemann strip theory with the
@@ -38,6 +40,7 @@ from .fins import (
     subsonic_edge_factor,
 )
 from .gas import inverse_prandtl_meyer_rad, prandtl_meyer_rad
+from .linear import crossflow_loading, segment_potential
 
 __all__ = [
     "BodySupersonic",
@@ -49,9 +52,11 @@ __all__ = [
     "busemann_arrays",
     "cone_at_incidence",
     "cone_table",
+    "crossflow_loading",
     "fin_supersonic",
     "inverse_prandtl_meyer_rad",
     "prandtl_meyer_rad",
+    "segment_potential",
     "strip_pressure_difference",
     "subsonic_edge_factor",
 ]

@@ -14,8 +14,13 @@ the pressure relaxes to the tangent-cone value, p = p_c − (p_c − p₂)e^(−
 λ = pM²/√(M² − 1) carries a pressure perturbation through the corner (dν is unchanged by
 incidence in each meridian plane, and dp = −γpM²/√(M²−1)·dν). Then
 CNα = (2π/A_ref)∫Λ r dx (Eq. 3.140), its moment for the CP, and the wave drag
-C_D = (2π/A_ref)∫C_p r tan δ dx. Boattails (δ < 0) have no tangent cone: the pressure relaxes
-to free stream and the loading to the slender-body value 2 tan δ (documented approximation).
+C_D = (2π/A_ref)∫C_p r tan δ dx. Boattails (δ < 0) have no tangent cone: their pressure relaxes
+to free stream, the loading carried in from upstream decays to nil, and the boattail's own lift
+is linear theory's (linear.py, Tsien's cross-flow march from the boattail's corner with a long
+cylinder ahead), handed on unscaled to the panel behind. Against the slender-body value 2 tan δ
+that the loading relaxed to before, this is the Mach lag of a thick boattail: on the Arcas Robin
+(15°, 0.78 cal) −0.87/−0.56/−0.29 at Mach 1.5/2.3/4.63 against −1.32, where the old relaxation
+gave −0.18/−0.10/−0.03.
 A blunt tip is replaced by the sharp profile beyond the cap (its drag is a separate term).
 The loading derivative follows the published form, which neglects ∂η/∂α (including it moves
 the afterbody and ogive predictions of the table in REFERENCES §1 by 6–40 %).
@@ -46,6 +51,7 @@ from numpy.typing import ArrayLike
 from ..geometry import nose_radius
 from .cone import cone_table
 from .gas import _G1, GAMMA, Array, _bend, inverse_prandtl_meyer_rad, prandtl_meyer_rad
+from .linear import crossflow_loading
 
 if TYPE_CHECKING:  # pragma: no cover
     from ...vehicle import Vehicle
@@ -151,6 +157,36 @@ def _relaxation_rate(grad: Array, gap: Array, cos_d: float, r: Array, scale: Arr
     return raw * cap / (raw + cap)
 
 
+_BOATTAIL_STATIONS = 24  # linear-theory stations per boattail panel (0.1 % converged)
+
+
+def _boattail_loading(
+    x: Array, r: Array, tan_d: Array, keep: Array, mach: Array
+) -> dict[int, tuple[Array, Array, Array]]:
+    """Linear-theory loading on every boattail panel (linear.py): per panel index, its stations
+    x [m], radii [m] and Λ [1/rad, shape (Mach, station)]. Consecutive inward panels form one
+    run, marched from its first corner with a long cylinder of the corner's radius ahead."""
+    out: dict[int, tuple[Array, Array, Array]] = {}
+    i = 0
+    while i < tan_d.size:
+        if not (keep[i] and tan_d[i] < 0.0):
+            i += 1
+            continue
+        run = [i]
+        while run[-1] + 1 < tan_d.size and keep[run[-1] + 1] and tan_d[run[-1] + 1] < 0.0:
+            run.append(run[-1] + 1)
+        xs = np.concatenate(
+            [np.linspace(x[j], x[j + 1], _BOATTAIL_STATIONS + 1)[(j > run[0]) :] for j in run]
+        )
+        rs = np.interp(xs, x[run[0] : run[-1] + 2], r[run[0] : run[-1] + 2])
+        lam = crossflow_loading(xs, rs, mach, float(r[run[0]]))
+        for n, j in enumerate(run):
+            sl = slice(n * _BOATTAIL_STATIONS, (n + 1) * _BOATTAIL_STATIONS + 1)
+            out[j] = (xs[sl], rs[sl], lam[:, sl])
+        i = run[-1] + 1
+    return out
+
+
 def body_supersonic(vehicle: Vehicle, mach: ArrayLike) -> BodySupersonic:
     """Per-vehicle memoised :func:`_body_supersonic` (the drag and normal-force tables ask for the
     same Mach numbers)."""
@@ -211,6 +247,8 @@ def _body_supersonic(vehicle: Vehicle, mach: Array) -> BodySupersonic:
     cd[c0] += f * cp_v * tan_v * tan_v * x_tip**2 / 2
     # Tangent cones of every forward-facing panel, all Mach numbers at once.
     cone_cp, cone_cn, _ = tab.lookup(m[None, :], np.arctan(np.maximum(tan_d, 0.0))[:, None])
+    boattail = _boattail_loading(x, r, tan_d, keep, m)
+    carry = np.zeros_like(m)  # linear-theory loading handed from a boattail to the next panel
     grad = np.zeros_like(m)  # ∂p/∂s [p∞ per metre]
     mloc = _mach_from_p0_over_p(p0_loc / p)
     d_prev = d_v
@@ -242,11 +280,15 @@ def _body_supersonic(vehicle: Vehicle, mach: Array) -> BodySupersonic:
             + (b2 / b1) * (om1 / om2) * grad
         )
         lam2 = lam * (p2 * m2**2 / np.sqrt(m2**2 - 1)) / (p * mloc**2 / np.sqrt(mloc**2 - 1))
+        # A boattail's linear-theory loading enters the next panel additively, as linear theory
+        # carries a perturbation (unscaled by the corner: through a steep base flare the scaling
+        # of the shock-expansion state would multiply it many times over).
+        lam2 = lam2 + carry
         if t > 0.0:
             p_c = 1.0 + q_over_p * cone_cp[i]
             lam_c = t * cone_cn[i]
-        else:  # cylinder or boattail: free-stream pressure, slender-body loading 2 tan δ
-            p_c, lam_c = p_inf, 2.0 * t * np.ones_like(m)
+        else:  # cylinder or boattail: free-stream pressure; a boattail's lift from linear theory
+            p_c, lam_c = p_inf, np.zeros_like(m)
         a = _relaxation_rate(g2, p_c - p2, cos2, rs, 2e-3 * np.abs(p_c - 1.0) + 1e-6 * q_over_p)
         e0, e1, e2, e3 = _exp_moments(a, length)
         ir = [rs * length + t * length**2 / 2]
@@ -266,6 +308,13 @@ def _body_supersonic(vehicle: Vehicle, mach: Array) -> BodySupersonic:
         cn[ci] += w * (lam_c * ir[0] - (lam_c - lam2) * ie[0])
         cnx[ci] += w * (lam_c * ir[1] - (lam_c - lam2) * ie[1])
         cnxx[ci] += w * (lam_c * ir[2] - (lam_c - lam2) * ie[2])
+        carry = np.zeros_like(m)
+        if i in boattail:  # linear-theory lift of the boattail, added to the decaying residual
+            xg, rg, lg = boattail[i]
+            for k, wx in enumerate((np.ones_like(xg), xg, xg * xg)):
+                (cn, cnx, cnxx)[k][ci] += w * np.trapezoid(lg * rg * wx, xg, axis=1)
+            if i + 1 not in boattail:  # within a run the march itself carries it on
+                carry = np.where(active, lg[:, -1], 0.0)
         cpc, cp2 = (p_c - 1.0) / q_over_p, (p2 - 1.0) / q_over_p
         cd[ci] += w * t * (cpc * ir[0] - (cpc - cp2) * ie[0])
         decay = np.exp(-a * length)

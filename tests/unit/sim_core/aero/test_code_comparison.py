@@ -48,12 +48,13 @@ def test_classical_barrowman_agrees_with_rasaero_at_low_mach(classical):
 
 
 def test_classical_supersonic_normal_force_and_cp_stay_near_rasaero(classical):
-    # The supersonic fins (Busemann strip theory) and body (shock-expansion) are Karman's own;
-    # RASAero's are Rogers's. Measured, Mach 1.2–2.2: CNα +6…+19 %, CP within 0.25 cal.
+    # The supersonic fins (Busemann strip theory) and body (shock-expansion, linear theory on the
+    # boattail) are Karman's own; RASAero's are Rogers's. Measured, Mach 1.2–2.2: CNα
+    # +3…+13 %, CP 0…0.54 cal ahead of RASAero's (the boattail's negative lift, at the tail).
     sup = _select(classical, 1.2, 2.2)
     assert len(sup) == 11
-    assert all(0.0 < p.cn_alpha_error < 0.21 for p in sup)
-    assert all(abs(p.cp_error_calibers) < 0.3 for p in sup)
+    assert all(0.0 < p.cn_alpha_error < 0.15 for p in sup)
+    assert all(-0.6 < p.cp_error_calibers < 0.05 for p in sup)
 
 
 def test_default_pitts_interference_exceeds_rasaero_by_the_carryover(default, classical):
