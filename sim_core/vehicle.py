@@ -184,7 +184,8 @@ class Aerodynamics(_Model):
     ("computed", "csv" or "rasaero"; default csv when ``cd_power_off`` is given, else rasaero
     when ``rasaero_csv`` is, else computed). ``cd_scale``/``cna_scale`` multiply the
     coefficients (Monte Carlo dispersions). ``crossflow_k`` is K of the viscous body lift
-    K·(A_plan/A_ref)·sin²α added to either model (aero/crossflow.py; 0 switches it off)."""
+    K·(A_plan/A_ref)·sin²α added to either model (aero/crossflow.py; unset: Jorgensen's
+    η(l/d)·1.2; 0 switches it off)."""
 
     model: Literal["computed", "tables"] = "computed"
     cd_power_off: str | None = None
@@ -197,8 +198,9 @@ class Aerodynamics(_Model):
     cna_scale: Annotated[float, Field(gt=0)] = 1.0
     surface_roughness: NonNegLength = 20e-6
     interference: Literal["pitts", "barrowman"] = "pitts"
-    # Body lift K·(A_plan/A_ref)·sin²α (aero/crossflow.py); 0 leaves only linear theory.
-    crossflow_k: Annotated[float, Field(ge=0, le=3)] = 1.1
+    # Body lift K·(A_plan/A_ref)·sin²α (aero/crossflow.py): None is Jorgensen's η(l/d)·C_dc,
+    # 0 leaves only linear theory.
+    crossflow_k: Annotated[float, Field(ge=0, le=3)] | None = None
 
     @model_validator(mode="after")
     def _tables_need_files(self) -> Aerodynamics:

@@ -8,7 +8,14 @@ import pytest
 
 from sim_core import load_vehicle
 from sim_core.aero import coefficients
-from sim_core.aero.crossflow import GALEJS_K, body_crossflow, body_planform
+from sim_core.aero.crossflow import (
+    CROSSFLOW_DRAG,
+    GALEJS_K,
+    body_crossflow,
+    body_planform,
+    crossflow_eta,
+    crossflow_factor,
+)
 from sim_core.flight import layout as L
 from sim_core.flight.dynamics import rhs, rotate
 from sim_core.flight.phases import PH_SIZE
@@ -44,8 +51,7 @@ def test_planform_of_a_cone_cylinder_matches_its_closed_form():
 
 
 def test_coefficient_is_k_times_planform_over_reference_area():
-    v = _cone_cylinder()
-    cross = body_crossflow(v)
+    cross = body_crossflow(_cone_cylinder(GALEJS_K))
     assert cross.k == pytest.approx(GALEJS_K * 0.175 / (math.pi * 0.05**2), rel=1e-6)
     assert body_crossflow(_cone_cylinder(0.0)).k == 0.0
     # odd in alpha, k·sin²α in its size
@@ -54,6 +60,22 @@ def test_coefficient_is_k_times_planform_over_reference_area():
     assert cn[0] == pytest.approx(-cn[2])
     assert cn[2] == pytest.approx(cross.k * math.sin(a[2]) ** 2, rel=1e-12)
     assert cn[2] / cn[1] == pytest.approx((math.sin(a[2]) / math.sin(a[1])) ** 2, rel=1e-12)
+
+
+def test_default_factor_is_jorgensens_eta_times_cylinder_crossflow_drag():
+    # Jorgensen (NASA TR R-474) Fig. 3: η rises with fineness, 0.61 at l/d 4, 0.75 at 20,
+    # towards the infinite cylinder's 1; C_dc = 1.2 in subcritical cross flow.
+    assert crossflow_eta(4.0) == pytest.approx(0.608, abs=1e-3)
+    assert crossflow_eta(20.0) == pytest.approx(0.753, abs=1e-3)
+    assert crossflow_eta(1.0) == crossflow_eta(2.0) and crossflow_eta(80.0) == crossflow_eta(50.0)
+    f = np.array([crossflow_eta(x) for x in np.linspace(2.0, 50.0, 97)])
+    assert np.all(np.diff(f) > 0) and np.all(f < 1.0)
+    v = _cone_cylinder()  # l/d = 20
+    assert crossflow_factor(v) == pytest.approx(0.753 * CROSSFLOW_DRAG, abs=2e-3)
+    assert body_crossflow(v).k == pytest.approx(
+        crossflow_factor(v) * 0.175 / (math.pi * 0.05**2), rel=1e-12
+    )
+    assert crossflow_factor(_cone_cylinder(0.5)) == 0.5  # a file's K wins
 
 
 def test_normal_force_at_incidence_adds_body_lift_ahead_of_the_linear_cp():

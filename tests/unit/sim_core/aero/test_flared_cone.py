@@ -23,13 +23,13 @@ def test_centre_of_pressure_within_a_sixteenth_of_a_diameter(points):
 
 
 def test_normal_force_where_the_flare_flow_is_attached(points):
-    # Mach 1.5–2.96: −22 … +11 % (the report: the flare's shock detaches at Mach 1.50)
+    # Mach 1.5–2.96: −27 … +6 % (the report: the flare's shock detaches at Mach 1.50)
     attached = [p for p in points if p.mach <= 2.96]
-    assert all(-0.25 < p.cn_alpha_error < 0.14 for p in attached)
+    assert all(-0.30 < p.cn_alpha_error < 0.09 for p in attached)
 
 
 def test_attached_flow_model_reads_high_where_the_flare_separates(points):
     # From Mach 2.96 the laminar boundary layer separates ahead of the flare (the report), which
-    # unloads it; the model, attached flow only, reads +21 … +26 % at Mach 3.95 and 4.63.
+    # unloads it; the model, attached flow only, reads +15 … +20 % at Mach 3.95 and 4.63.
     separated = [p for p in points if p.mach >= 3.95]
-    assert all(0.15 < p.cn_alpha_error < 0.30 for p in separated)
+    assert all(0.11 < p.cn_alpha_error < 0.24 for p in separated)

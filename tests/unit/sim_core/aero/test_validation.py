@@ -4,12 +4,13 @@ TN D-4014, 1967; short and long body), tests/data/wind_tunnel/arcas_robin.json.
 
 The issue's aim is Barrowman's own ±10 % over the whole range. Measured (printed by
 ``make validate-aero``): the default model (Pitts K_W(B) + K_B(W) interference, cross-flow body
-lift) over-predicts CNα by 10–46 % (rms 28 %) and puts the CP within 0.65 caliber of the tunnel's
-from Mach 1.5 up, within 2.0 calibers everywhere; the classical 1 + r/(s + r) option is within
-20 % (rms 13 %) and 1.25 calibers. So the ±10 % aim is met by neither over the whole range; the
-bounds below are the measured accuracy with a small margin, so that a change that makes the
-model worse against the tunnel fails here. The data are plot readings (C_N ±0.01–0.02,
-CP ±0.3–0.6 % of length), far below these errors.
+lift) over-predicts CNα by up to 43 % (rms 24 %) and puts the CP within 0.62 caliber of the
+tunnel's from Mach 1.5 up, within 2.1 calibers everywhere; the classical 1 + r/(s + r) option is
+within 11.3 % everywhere but at Mach 1.0 (−22/−23 %, the tunnel's transonic peak, which the
+bridged model has not), rms 9.8 %, CP within 1.2 calibers. So the ±10 % aim is nearly met by the
+classical option and not by the default; the bounds below are the measured accuracy with a small
+margin, so that a change that makes the model worse against the tunnel fails here. The data are
+plot readings (C_N ±0.01–0.02, CP ±0.3–0.6 % of length), far below these errors.
 """
 
 import numpy as np
@@ -65,38 +66,42 @@ def test_measured_slopes_are_those_of_a_finned_rocket(default):
 
 def test_default_model_cp_within_two_thirds_of_a_caliber_supersonically(default):
     _, cp = _errors(default, mach_min=1.5)
-    assert np.max(np.abs(cp)) < 0.75  # measured 0.65
+    assert np.max(np.abs(cp)) < 0.7  # measured 0.61
 
 
 def test_default_model_cp_within_about_two_calibers_across_the_range(default):
     _, cp = _errors(default)
-    assert np.max(np.abs(cp)) < 2.25  # measured 2.02 (long body at Mach 1.0)
+    assert np.max(np.abs(cp)) < 2.25  # measured 2.10 (long body at Mach 1.0)
 
 
 def test_default_model_cn_alpha_error_is_bounded(default):
     cn, _ = _errors(default, mach_min=1.8)
-    assert np.all(cn > 0.0) and np.max(cn) < 0.35  # measured +10 … +31 %
+    assert np.all(cn > 0.0) and np.max(cn) < 0.27  # measured +4 … +24 %
     cn, _ = _errors(default)
-    assert np.max(np.abs(cn)) < 0.50  # measured 46 % (Mach 0.9)
-    assert np.sqrt(np.mean(cn**2)) < 0.30  # measured 28 %
+    assert np.max(np.abs(cn)) < 0.47  # measured 43 % (Mach 0.9)
+    assert np.sqrt(np.mean(cn**2)) < 0.26  # measured 24 %
 
 
 def test_transonic_bridge_keeps_mach_1_to_1p2_near_the_tunnel(default):
     # A bridge ending at Mach 1.2 on supersonic strip theory gave +78 … +104 % here.
     cn, _ = _errors(default, mach_min=1.0, mach_max=1.2)
-    assert np.max(np.abs(cn)) < 0.36  # measured 1 … 33 %
+    assert np.max(np.abs(cn)) < 0.31  # measured 1 … 28 %
 
 
-def test_classical_interference_within_twenty_percent(classical):
+def test_classical_interference_within_barrowmans_band_but_at_the_transonic_peak(classical):
     cn, cp = _errors(classical)
-    assert np.max(np.abs(cn)) < 0.22  # measured 20.2 %
-    assert np.sqrt(np.mean(cn**2)) < 0.145  # measured 13.1 %
-    assert np.max(np.abs(cp)) < 1.4  # measured 1.23
+    assert np.max(np.abs(cn)) < 0.25  # measured 23.1 % (long body, Mach 1.0)
+    assert np.sqrt(np.mean(cn**2)) < 0.11  # measured 9.8 %
+    assert np.max(np.abs(cp)) < 1.3  # measured 1.19
+    off_peak = np.array([p.cn_alpha_error for p in classical if p.mach != 1.0])
+    assert len(off_peak) == 20 and np.max(np.abs(off_peak)) < 0.12  # measured 11.3 %
+    cn, _ = _errors(classical, mach_min=1.5)
+    assert np.all(cn > 0.0) and np.max(cn) < 0.12  # measured +3.3 … +11.3 %
 
 
 def test_crossflow_body_lift_moves_the_cp_forward_towards_the_tunnel(default, linear_only):
     # Without the viscous body lift the CP sits aft of the measured one (the model promises more
-    # stability than the rocket has) by 0.9 caliber on average; with it, 0.36.
+    # stability than the rocket has) by 0.8 caliber on average; with it, 0.33.
     _, with_cf = _errors(default)
     _, without = _errors(linear_only)
     assert np.mean(without) > 0.7
@@ -148,6 +153,16 @@ def test_pitts_interference_over_predicts_the_fin_increment_subsonically(
 
 
 def test_body_alone_error_is_bounded(split_default):
-    # Measured −19 … +79 % of a small slope (1.4–4.6 per rad; about ±0.2 in the plot readings):
-    # the cross-flow body lift at K = 1.1 over-predicts the fins-off bodies on average (+35 %).
-    assert max(abs(p.body_error) for p in split_default) < 0.85
+    # Measured −31 … +37 % of a small slope (1.4–4.6 per rad; about ±0.2 in the plot readings),
+    # +15 % on average. Before linear theory on the boattail and Jorgensen's η for the body
+    # lift (K = 1.1 then): −19 … +79 %, +35 % on average.
+    errs = np.array([p.body_error for p in split_default])
+    assert np.max(np.abs(errs)) < 0.40 and np.mean(errs) < 0.18
+
+
+def test_supersonic_body_alone_follows_the_tunnel_once_the_boattail_unloads(split_default):
+    # Mach 1.5–4.63, both bodies: +3.7 … +35.5 %, falling with Mach (the shock-expansion body
+    # against the fins-off model; the old slender-body relaxation on the boattail gave +14 … +79 %)
+    sup = [p for p in split_default if p.mach >= 1.5]
+    assert len(sup) == 11 and all(0.0 < p.body_error < 0.38 for p in sup)
+    assert all(p.body_error < 0.10 for p in sup if p.mach >= 3.9)
