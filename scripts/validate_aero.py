@@ -16,6 +16,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
 
 from sim_core import fly, load_vehicle  # noqa: E402
 from sim_core.aero.code_comparison import code_comparison_rows, compare_rasaero  # noqa: E402
@@ -25,6 +26,7 @@ from sim_core.aero.validation import (  # noqa: E402
     compare_roll_damping,
     compare_wind_tunnel,
     fin_increment_rows,
+    model_curve,
     summary_rows,
 )
 
@@ -61,10 +63,15 @@ def main() -> None:
             fmt="ko",
             label="wind tunnel",
         )
+        grid = np.linspace(0.6, 4.7, 83)  # the model between the tunnel's Mach numbers
         for style, (label, points) in zip(styles, results.items(), strict=True):
             sel = [p for p in points if p.configuration == config]
-            ax_cn.plot(m, [p.cn_alpha_model for p in sel], style, label=label)
-            ax_cp.plot(m, [p.cp_percent_model for p in sel], style, label=label)
+            cn, cp = model_curve(DATA, config, grid, MODELS[label])
+            (line,) = ax_cn.plot(grid, cn, style, label=label)
+            ax_cp.plot(grid, cp, style, color=line.get_color(), label=label)
+            # the model at the tunnel's own α points, as compared in the tables
+            ax_cn.plot(m, [p.cn_alpha_model for p in sel], ".", color=line.get_color())
+            ax_cp.plot(m, [p.cp_percent_model for p in sel], ".", color=line.get_color())
         ax_cn.set_title(f"Arcas Robin, {config} body")
         ax_cn.set_ylabel("CNα [1/rad, body cross-section]")
         ax_cp.set_ylabel("CP [% of length from the nose tip]")

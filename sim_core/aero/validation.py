@@ -31,6 +31,7 @@ __all__ = [
     "compare_flared_cone",
     "compare_roll_damping",
     "compare_wind_tunnel",
+    "model_curve",
 ]
 
 INCH = 0.0254
@@ -70,6 +71,35 @@ def _slope(x: np.ndarray, y: np.ndarray) -> float:
     return float(np.polyfit(x, y, 1)[0])
 
 
+def _fitted_model(coeff, alpha: np.ndarray) -> tuple[float, float]:  # noqa: ANN001
+    """(CNα [1/rad], CP [m from the nose tip]) of the model reduced like the tunnel: least-squares
+    slopes of C_N and of C_N·x_CP at the α points [rad] (AeroCoefficients.normal_force)."""
+    model = [coeff.normal_force(float(a)) for a in alpha]
+    slope = _slope(alpha, np.array([n for n, _ in model]))
+    return slope, _slope(alpha, np.array([n * x for n, x in model])) / slope
+
+
+def model_curve(
+    data_path: str | Path,
+    configuration: str,
+    mach: np.ndarray,
+    aerodynamics: dict | None = None,
+    alpha_deg: tuple[float, ...] = (-4.0, -2.0, -1.0, 0.0, 1.0, 2.0, 4.0),
+) -> tuple[np.ndarray, np.ndarray]:
+    """The model's CNα [1/rad] and CP [% of length] of one configuration on any Mach grid, reduced
+    like :func:`compare_wind_tunnel` over the α points ``alpha_deg`` (the tunnel's span): the
+    continuous curve between the tunnel's Mach numbers, transonic bridge included."""
+    from . import coefficients
+
+    path = Path(data_path)
+    conf = json.loads(path.read_text())["configurations"][configuration]
+    vehicle = _vehicle(path, conf, aerodynamics)
+    alpha = np.radians(np.asarray(alpha_deg, dtype=float))
+    fits = [_fitted_model(coefficients(vehicle, float(m)), alpha) for m in np.atleast_1d(mach)]
+    length = conf["length_in"] * INCH
+    return np.array([f[0] for f in fits]), np.array([100.0 * f[1] / length for f in fits])
+
+
 def compare_wind_tunnel(
     data_path: str | Path, aerodynamics: dict | None = None
 ) -> list[WindTunnelPoint]:
@@ -87,11 +117,7 @@ def compare_wind_tunnel(
             mach = float(key)
             pts = np.asarray(points, dtype=float)
             alpha = np.radians(pts[:, 0])
-            coeff = coefficients(vehicle, mach)
-            model = [coeff.normal_force(float(a)) for a in alpha]
-            cn = np.array([n for n, _ in model])
-            moment = np.array([n * x for n, x in model])
-            slope = _slope(alpha, cn)
+            slope, cp_model = _fitted_model(coefficients(vehicle, mach), alpha)
             cp_meas, cp_unc = conf["cp_percent_length"][key]
             out.append(
                 WindTunnelPoint(
@@ -100,7 +126,7 @@ def compare_wind_tunnel(
                     cn_alpha_measured=_slope(alpha, pts[:, 1]),
                     cn_alpha_model=slope,
                     cp_percent_measured=float(cp_meas),
-                    cp_percent_model=100.0 * _slope(alpha, moment) / slope / length,
+                    cp_percent_model=100.0 * cp_model / length,
                     cp_uncertainty_percent=float(cp_unc),
                     length_m=length,
                     diameter_m=vehicle.reference_diameter_m,

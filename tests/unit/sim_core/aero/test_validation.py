@@ -166,3 +166,22 @@ def test_supersonic_body_alone_follows_the_tunnel_once_the_boattail_unloads(spli
     sup = [p for p in split_default if p.mach >= 1.5]
     assert len(sup) == 11 and all(0.0 < p.body_error < 0.38 for p in sup)
     assert all(p.body_error < 0.10 for p in sup if p.mach >= 3.9)
+
+
+def test_model_curve_is_the_tables_reduction_between_the_tunnel_points(default):
+    import json
+    from pathlib import Path
+
+    from sim_core.aero.validation import model_curve
+
+    conf = json.loads(Path(DATA).read_text())["configurations"]["short"]
+    alpha = tuple(a for a, _ in conf["cn"]["2.3"])
+    cn, cp = model_curve(DATA, "short", np.array([2.3]), alpha_deg=alpha)
+    point = next(p for p in default if p.configuration == "short" and p.mach == 2.3)
+    assert cn[0] == pytest.approx(point.cn_alpha_model, rel=1e-12)
+    assert cp[0] == pytest.approx(point.cp_percent_model, rel=1e-12)
+    # the plotted curve between the tunnel's Mach numbers (its smoothness in value and slope is
+    # test_transonic's): finite, positive, and through the tabulated reduction's neighbourhood
+    grid = np.arange(0.6, 4.7, 0.05)
+    cn, cp = model_curve(DATA, "short", grid)
+    assert np.all(np.isfinite(cn)) and np.all(cn > 0) and np.all((cp > 40) & (cp < 100))
