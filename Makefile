@@ -32,6 +32,7 @@ fly: setup
 bench: setup
 	$(BIN)/python bench/flight.py
 	$(BIN)/python bench/montecarlo.py
+	$(BIN)/python bench/setup_costs.py
 
 validate-aero: setup
 	$(BIN)/python scripts/validate_aero.py

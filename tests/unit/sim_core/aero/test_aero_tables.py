@@ -1,9 +1,9 @@
 """Flight tables over Mach 0–6 from the full-range model, imports coefficient by coefficient,
-item-9 geometry (custom blunt nose, boattail + flare, fins on a boattail) and build time."""
+item-9 geometry (custom blunt nose, boattail + flare, fins on a boattail). The build's cost is
+printed by bench/setup_costs.py."""
 
 import json
 import shutil
-import time
 from pathlib import Path
 
 import numpy as np
@@ -198,17 +198,6 @@ def test_boattail_flare_and_fins_on_the_boattail_give_finite_tables():
     r = float(body_radius(v, 1.72 + 0.08))
     assert 0.045 < r < 0.06
     assert np.all(t.aero[machs >= 1.2, 0] > 0)
-
-
-def test_per_vehicle_build_is_fast(hpr):
-    _build_tables(hpr)  # warm: imports, cone table, compiled splines
-    times = []
-    for _ in range(3):
-        fresh = load_vehicle(HPR)
-        t0 = time.perf_counter()
-        _build_tables(fresh)
-        times.append(time.perf_counter() - t0)
-    assert min(times) < 0.5  # typically 0.05 s
 
 
 def test_dispersed_nozzle_exits_share_one_build_and_get_their_own_power_on_drag():

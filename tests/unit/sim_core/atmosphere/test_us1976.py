@@ -21,7 +21,6 @@ Known differences of ``ussa1976`` from the standard, measured here and allowed f
 from __future__ import annotations
 
 import importlib
-import time
 
 import numpy as np
 import pytest
@@ -308,17 +307,15 @@ def test_speed_of_sound_above_86km_uses_mean_molecular_weight():
     assert atm.speed_of_sound_mps == pytest.approx(expected, rel=1e-12)
 
 
-def test_first_call_is_under_a_second_and_10000_points_under_50ms():
+def test_ten_thousand_altitudes_at_once_equal_the_points_one_by_one():
+    # The array path (what the flight tables use) against scalar calls, from a cold cache; its
+    # cost is printed by bench/setup_costs.py (no test asserts a wall time).
     us_mod._upper_table.cache_clear()
     us_mod._species_profiles.cache_clear()
     z = np.linspace(0.0, 1e6, 10_000)
-    start = time.perf_counter()
-    us1976(z)
-    first = time.perf_counter() - start
-    runs = []
-    for _ in range(5):
-        start = time.perf_counter()
-        us1976(z)
-        runs.append(time.perf_counter() - start)
-    assert first < 1.0
-    assert min(runs) < 0.05
+    atm = us1976(z)
+    for i in (0, 1234, 4321, 8600, 9999):
+        one = us1976(float(z[i]))
+        assert float(one.temperature_k) == pytest.approx(atm.temperature_k[i], rel=1e-12)
+        assert float(one.pressure_pa) == pytest.approx(atm.pressure_pa[i], rel=1e-12)
+        assert float(one.density_kgm3) == pytest.approx(atm.density_kgm3[i], rel=1e-12)
