@@ -157,7 +157,7 @@ def _relaxation_rate(grad: Array, gap: Array, cos_d: float, r: Array, scale: Arr
     return raw * cap / (raw + cap)
 
 
-_BOATTAIL_STATIONS = 24  # linear-theory stations per boattail panel (0.1 % converged)
+_BOATTAIL_STATIONS = 24  # linear-theory stations per boattail panel (lift within 0.2 % of 96)
 
 
 def _boattail_loading(
