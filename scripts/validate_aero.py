@@ -24,10 +24,12 @@ from sim_core.aero.validation import (  # noqa: E402
     compare_fins_off,
     compare_flared_cone,
     compare_roll_damping,
+    compare_tn3527,
     compare_wind_tunnel,
     fin_increment_rows,
     model_curve,
     summary_rows,
+    tn3527_rows,
 )
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -86,7 +88,15 @@ def main() -> None:
     print(f"\nplot: {out / 'arcas_robin.png'}")
     roll()
     flared_cone()
+    bodies()
     calisto(out)
+
+
+def bodies() -> None:
+    """NACA TN 3527's cone- and ogive-cylinders: the body model against tunnel and method."""
+    print("\n== NACA TN 3527 bodies, Mach 3.00-6.28 (CNa error %, CP difference in calibers)")
+    points = compare_tn3527(ROOT / "tests" / "data" / "wind_tunnel" / "tn_3527_bodies.json")
+    print("\n".join(tn3527_rows(points)))
 
 
 def flared_cone() -> None:

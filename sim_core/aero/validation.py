@@ -25,11 +25,13 @@ __all__ = [
     "BodyPoint",
     "FinIncrement",
     "RollDampingPoint",
+    "ShockExpansionPoint",
     "WindTunnelPoint",
     "aero_only_vehicle",
     "compare_fins_off",
     "compare_flared_cone",
     "compare_roll_damping",
+    "compare_tn3527",
     "compare_wind_tunnel",
     "model_curve",
 ]
@@ -431,3 +433,98 @@ def compare_flared_cone(data_path: str | Path, aerodynamics: dict | None = None)
             )
         )
     return out
+
+
+@dataclass(frozen=True)
+class ShockExpansionPoint:
+    """One body of NACA TN 3527's tables at one Mach number: the model's normal-force slope
+    [1/rad on the base area] and CP [calibers from the vertex] at α = 0, the report's
+    second-order shock-expansion values and its wind-tunnel measurement (None where untested)."""
+
+    nose: str
+    fineness: float
+    mach: float
+    afterbody_calibers: float
+    cn_alpha_model: float
+    cp_model: float
+    cn_alpha_published: float
+    cp_published: float
+    cn_alpha_measured: float | None
+    cp_measured: float | None
+    measurement_error: tuple[float, float]  # the report's estimated maxima (CNα, CP cal)
+
+
+def compare_tn3527(data_path: str | Path) -> list[ShockExpansionPoint]:
+    """Every row of ``tests/data/wind_tunnel/tn_3527_bodies.json`` (cone- and tangent-ogive-
+    cylinders of nose fineness 3, 5 and 7 with 0–10 diameters of cylinder, Mach 3.00–6.28)
+    against the model's linear CNα and CP (the measurement is the α = 0 intercept, so no body
+    lift enters). Each body is built once, its coefficients read at all four Mach numbers."""
+    from . import coefficients
+
+    data = json.loads(Path(data_path).read_text())
+    errors = {float(k): tuple(v) for k, v in data["experiment_max_error"].items()}
+    d = 0.1  # any diameter: the coefficients are per base area and the CP in calibers
+    vehicles: dict[tuple, object] = {}
+    out = []
+    for nose, fineness, mach, after, cn_so, cn_ex, cp_so, cp_ex in data["rows"]:
+        key = (nose, fineness, after)
+        if key not in vehicles:
+            shape = "conical" if nose == "cone" else "ogive"
+            comps = [
+                {"type": "nose", "shape": shape, "length": fineness * d, "diameter": d, "mass": 0}
+            ]
+            if after:
+                comps.append({"type": "body", "length": after * d, "diameter": d, "mass": 0})
+            vehicles[key] = aero_only_vehicle(
+                f"{nose} {fineness}+{after}", comps, (fineness + after) * d
+            )
+        c = coefficients(vehicles[key], float(mach))
+        out.append(
+            ShockExpansionPoint(
+                nose=nose,
+                fineness=float(fineness),
+                mach=float(mach),
+                afterbody_calibers=float(after),
+                cn_alpha_model=c.cn_alpha,
+                cp_model=c.cp_m / d,
+                cn_alpha_published=float(cn_so),
+                cp_published=float(cp_so),
+                cn_alpha_measured=None if cn_ex is None else float(cn_ex),
+                cp_measured=None if cp_ex is None else float(cp_ex),
+                measurement_error=errors[float(mach)],
+            )
+        )
+    return out
+
+
+def tn3527_rows(points: list[ShockExpansionPoint]) -> list[str]:
+    """Printable summary of :func:`compare_tn3527`: per nose and fineness, over its Mach numbers
+    and afterbodies, the model's CNα error range [%] and CP difference range [calibers] against
+    the tunnel and against the report's method."""
+    rows = [
+        f"{'body':<9} {'n':>3} {'CNa vs tunnel':>17} {'CP vs tunnel':>15}"
+        f" {'CNa vs method':>17} {'CP vs method':>15}"
+    ]
+    for nose in ("cone", "ogive"):
+        for fineness in sorted({p.fineness for p in points if p.nose == nose}):
+            sel = [p for p in points if p.nose == nose and p.fineness == fineness]
+            meas = [p for p in sel if p.cn_alpha_measured is not None]
+            e = np.array([p.cn_alpha_model / p.cn_alpha_measured - 1 for p in meas])
+            c = np.array([p.cp_model - p.cp_measured for p in meas])
+            ep = np.array([p.cn_alpha_model / p.cn_alpha_published - 1 for p in sel])
+            cp = np.array([p.cp_model - p.cp_published for p in sel])
+            rows.append(
+                f"{nose + f' {fineness:g}':<9} {len(meas):3d} "
+                f"{e.min():+7.1%} … {e.max():+6.1%} {c.min():+6.2f} … {c.max():+5.2f} "
+                f"{ep.min():+7.1%} … {ep.max():+6.1%} {cp.min():+6.2f} … {cp.max():+5.2f}"
+            )
+    meas = [p for p in points if p.cn_alpha_measured is not None]
+    e = np.array([p.cn_alpha_model / p.cn_alpha_measured - 1 for p in meas])
+    inside = np.mean(
+        [abs(p.cn_alpha_model - p.cn_alpha_measured) <= p.measurement_error[0] for p in meas]
+    )
+    rows.append(
+        f"CNa vs tunnel: rms {np.sqrt(np.mean(e**2)):.1%}, {inside:.1%} within the report's"
+        " estimated measurement error"
+    )
+    return rows

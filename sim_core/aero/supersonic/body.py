@@ -31,7 +31,9 @@ pressure still relaxes towards p_c (|rate|); cones near detachment are read at a
 angle and a surface Mach number below 1.2 is bent to stay above 1.09 (both C²).
 Checked against the method's own published predictions (NACA TN 3527): cone 3 ± 10-cal
 cylinder and tangent ogives of fineness 3/5/7 at M 3–5.05 within 1 % in CNα and 0.04 cal in
-CP, the fineness-5 ogive + 4-cal cylinder within 3.6 % and 0.14 cal.
+CP, the fineness-5 ogive + 4-cal cylinder within 3.6 % and 0.14 cal; and against the same
+report's 120 wind-tunnel measurements (cone- and ogive-cylinders, M 3–6.28): CNα −8.1 … +8.8 %
+(rms 3.3 %), CP within 0.33 cal but for one block (validation.compare_tn3527).
 
 Units (conventions as in barrowman.py): CNα per radian on A_ref = π d_ref²/4, its moments about
 the nose tip in m and m², outline stations and radii in metres aft of the tip, pressures inside
