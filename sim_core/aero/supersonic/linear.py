@@ -35,8 +35,12 @@ a boattail's lift is converged to 0.2 % with 24 stations (tests).
 
 Used for boattails only (body.py): they are where linear theory is at its best (small inward
 slopes on a thick body, the flow turned by an expansion), and the nose keeps the shock-expansion
-method, which is right where linear theory is not (the nose's compression). The upstream state of
-a boattail is approximated by a long cylinder of the radius at its corner.
+method, which is right where linear theory is not (the nose's compression). Nor is it used for
+cylinders behind a nose: against NACA TN 3527's tunnel (tests/data/wind_tunnel/
+tn_3527_bodies.json) this march gives the fineness-7 ogive with 10 diameters of cylinder at
+Mach 3 a CNα of 2.24, falling as the cylinder lengthens, where the tunnel measured 2.85 and the
+shock-expansion body gives 2.90. The upstream state of a boattail is approximated by a long
+cylinder of the radius at its corner.
 
 Units: lengths in metres, Λ per radian (dimensionless loading); vectorised over Mach.
 """
