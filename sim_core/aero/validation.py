@@ -171,11 +171,6 @@ def _vehicle(path: Path, conf: dict, aerodynamics: dict | None, fins: bool = Tru
     return vehicle_from_dict(raw, base_dir=str(path.parent))
 
 
-def _cn_slope(coeff, alpha: np.ndarray) -> float:  # noqa: ANN001
-    """Least-squares slope of the model's C_N at the α points (AeroCoefficients)."""
-    return _slope(alpha, np.array([coeff.normal_force(float(a))[0] for a in alpha]))
-
-
 def compare_fins_off(data_path: str | Path, aerodynamics: dict | None = None) -> list[FinIncrement]:
     """Every (configuration, Mach) with fins-off data: the body alone and the fins' increment,
     tunnel against model, each slope fitted at the tunnel's own α points (as
@@ -203,9 +198,10 @@ def compare_fins_off(data_path: str | Path, aerodynamics: dict | None = None) ->
                     configuration=name,
                     mach=mach,
                     body_measured=body_meas,
-                    body_model=_cn_slope(body, a_off),
+                    body_model=_fitted_model(body, a_off)[0],
                     fins_measured=_slope(a_on, on[:, 1]) - body_meas,
-                    fins_model=_cn_slope(coefficients(finned, mach), a_on) - _cn_slope(body, a_on),
+                    fins_model=_fitted_model(coefficients(finned, mach), a_on)[0]
+                    - _fitted_model(body, a_on)[0],
                 )
             )
     return out
