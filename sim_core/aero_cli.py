@@ -91,6 +91,14 @@ def cmd_aero(args: argparse.Namespace) -> int:
     sources = ", ".join(f"{k} {a.source(k)}" for k in ("cn_alpha", "cp", "cd"))
     alt = "sea level" if args.altitude is None else f"{args.altitude:g} m"
     print(f"{vehicle.name} — d_ref {vehicle.reference_diameter_m:.4f} m, {alt} ({sources})")
+    from .aero.crossflow import body_crossflow, crossflow_factor
+
+    interference = {"pitts": "Pitts K_W(B) + K_B(W)", "barrowman": "classical 1 + r/(s + r)"}
+    k = "Jorgensen eta*C_dc" if a.crossflow_k is None else "file's crossflow_k"
+    print(
+        f"fin-body interference {interference[a.interference]}; body lift "
+        f"{body_crossflow(vehicle).k:.3f}*sin^2(alpha) ({k} = {crossflow_factor(vehicle):.3f})"
+    )
     widths = [max(len(h), 8) for _, h, _ in COLUMNS]
     print("  ".join(h.rjust(w) for (_, h, _), w in zip(COLUMNS, widths, strict=True)))
     for row in rows:

@@ -20,6 +20,29 @@ def test_aero_command_prints_a_table_and_writes_csv(tmp_path, capsys):
     assert float(rows[1]["cp_cal"]) == pytest.approx(float(rows[1]["cp_m"]) / 0.1397, rel=1e-6)
 
 
+def test_aero_command_names_the_interference_and_body_lift_models(tmp_path, capsys):
+    import json
+    from pathlib import Path
+
+    from sim_core import load_vehicle
+    from sim_core.aero.crossflow import CROSSFLOW_DRAG, crossflow_eta
+
+    hpr = Path("vehicles/hpr-example.json")
+    assert main(["aero", str(hpr), "--mach", "0.5"]) == 0
+    text = capsys.readouterr().out
+    v = load_vehicle(hpr)
+    eta_k = crossflow_eta(v.length_m / v.reference_diameter_m) * CROSSFLOW_DRAG
+    assert "Pitts K_W(B) + K_B(W)" in text and f"Jorgensen eta*C_dc = {eta_k:.3f}" in text
+    raw = json.loads(hpr.read_text())
+    raw["aerodynamics"] = {"interference": "barrowman", "crossflow_k": 1.1}
+    raw["motor"]["file"] = str((hpr.parent / raw["motor"]["file"]).resolve())
+    path = tmp_path / "classical.json"
+    path.write_text(json.dumps(raw))
+    assert main(["aero", str(path), "--mach", "0.5"]) == 0
+    text = capsys.readouterr().out
+    assert "classical 1 + r/(s + r)" in text and "file's crossflow_k = 1.100" in text
+
+
 def test_aero_command_default_grid_spans_subsonic_to_hypersonic(capsys):
     assert main(["aero", "vehicles/hpr-example.json"]) == 0
     lines = [ln for ln in capsys.readouterr().out.splitlines() if ln.strip()[:1].isdigit()]
