@@ -19,29 +19,15 @@ from sim_core.aero.barrowman import (
     roll_forcing,
 )
 from sim_core.aero.interference import roll_damping_factor, roll_forcing_factor
-from sim_core.vehicle import load_vehicle, vehicle_from_dict
+from sim_core.aero.validation import aero_only_vehicle
+from sim_core.vehicle import load_vehicle
 
 IN = 0.0254
 
 
 def _vehicle(components, length_m, interference="barrowman"):
     """A vehicle around the given components; the motor and masses only satisfy the schema."""
-    data = {
-        "name": "test",
-        "components": components,
-        "motor": {
-            "file": "motors/Cesaroni_M1670.eng",
-            "position": length_m,
-            "length": length_m / 4,
-            "diameter": 0.01,
-            "propellant_mass": 0.001,
-            "dry_mass": 0.001,
-        },
-        "mass_override": {"mass": 1.0, "cg": length_m / 2, "ixx": 1e-3, "iyy": 1e-2},
-        "rail": {"length": 1.0},
-        "aerodynamics": {"interference": interference},
-    }
-    return vehicle_from_dict(data, base_dir="vehicles")
+    return aero_only_vehicle("test", components, length_m, {"interference": interference})
 
 
 def _alpha_iii(count=3, interference="barrowman", cant_deg=0.0):

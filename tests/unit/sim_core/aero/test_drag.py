@@ -19,7 +19,8 @@ from sim_core.aero.drag import (
     stagnation_pressure_coefficient,
     turbulent_cf,
 )
-from sim_core.vehicle import load_vehicle, vehicle_from_dict
+from sim_core.aero.validation import aero_only_vehicle
+from sim_core.vehicle import load_vehicle
 
 IN = 0.0254
 CALISTO = Path("/work/shared/data/rocketpy-examples/rockets/calisto/powerOffDragCurve.csv")
@@ -35,22 +36,7 @@ def hpr():
 
 
 def _vehicle(components, length_m, roughness=20e-6):
-    data = {
-        "name": "test",
-        "components": components,
-        "motor": {
-            "file": "motors/Cesaroni_M1670.eng",
-            "position": length_m,
-            "length": length_m / 4,
-            "diameter": 0.01,
-            "propellant_mass": 0.001,
-            "dry_mass": 0.001,
-        },
-        "mass_override": {"mass": 1.0, "cg": length_m / 2, "ixx": 1e-3, "iyy": 1e-2},
-        "rail": {"length": 1.0},
-        "aerodynamics": {"surface_roughness": roughness},
-    }
-    return vehicle_from_dict(data, base_dir="vehicles")
+    return aero_only_vehicle("test", components, length_m, {"surface_roughness": roughness})
 
 
 def _finned(section="rounded", nose=None, tail=None, roughness=20e-6):

@@ -10,7 +10,7 @@ import pytest
 from sim_core.aero.compressible import taylor_maccoll
 from sim_core.aero.supersonic.body import _body_supersonic, body_outline, body_supersonic
 from sim_core.aero.supersonic.cone import cone_at_incidence
-from sim_core.vehicle import vehicle_from_dict
+from sim_core.aero.validation import aero_only_vehicle
 
 D = 0.1  # body diameter of the test bodies [m]
 
@@ -24,21 +24,7 @@ def _body(nose_shape, fineness, cylinder_cal=0.0, **nose):
     if cylinder_cal:
         comps.append({"type": "body", "length": cylinder_cal * D, "diameter": D, "mass": 0})
         length += cylinder_cal * D
-    data = {
-        "name": "body",
-        "components": comps,
-        "motor": {
-            "file": "motors/Cesaroni_M1670.eng",
-            "position": length,
-            "length": length / 4,
-            "diameter": 0.01,
-            "propellant_mass": 0.001,
-            "dry_mass": 0.001,
-        },
-        "mass_override": {"mass": 1.0, "cg": length / 2, "ixx": 1e-3, "iyy": 1e-2},
-        "rail": {"length": 1.0},
-    }
-    return vehicle_from_dict(data, base_dir="vehicles")
+    return aero_only_vehicle("body", comps, length)
 
 
 # (nose, fineness, cylinder calibers, Mach, published CNα per rad on the base area, CP cal,

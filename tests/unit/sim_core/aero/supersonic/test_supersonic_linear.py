@@ -20,8 +20,7 @@ def test_segment_doublet_solves_the_linearised_potential_equation(beta, x, r):
     # φ = cos θ·G(x, r): β²φ_xx = φ_rr + φ_r/r + φ_θθ/r², i.e. β²G_xx = G_rr + G_r/r − G/r²,
     # by central differences at points well inside the segment's Mach cone.
     xi_a, xi_b = 0.0, 0.5
-    if x - beta * r <= xi_b + 0.05:
-        pytest.skip("point not behind the whole segment's Mach cone")
+    assert x - beta * r > xi_b + 0.05  # every point lies behind the whole segment's Mach cone
     h = 1e-3 * r
 
     def g(xx, rr):
