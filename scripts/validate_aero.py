@@ -2,8 +2,9 @@
 (NASA TN D-4013/D-4014, Mach 0.6–4.63; tests/data/wind_tunnel), for the default model and the
 classical-interference option; then against RASAero II's export of RocketPy's Calisto (another
 code; tests/data/rasaero), coefficients and the flight on the imported table; and the Basic
-Finner's roll damping against Barrowman's theory and the wind tunnel. Writes
-var/reports/aero-validation/arcas_robin.png and calisto_rasaero.png.
+Finner's roll damping against Barrowman's theory and the wind tunnel; and the Arcas Robin's
+measured forebody drag. Writes var/reports/aero-validation/arcas_robin.png,
+arcas_robin_drag.png and calisto_rasaero.png.
 
     python scripts/validate_aero.py   (or: make validate-aero)
 """
@@ -20,6 +21,11 @@ import numpy as np  # noqa: E402
 
 from sim_core import fly, load_vehicle  # noqa: E402
 from sim_core.aero.code_comparison import code_comparison_rows, compare_rasaero  # noqa: E402
+from sim_core.aero.drag_validation import (  # noqa: E402
+    compare_forebody_drag,
+    forebody_drag_curve,
+    forebody_drag_rows,
+)
 from sim_core.aero.validation import (  # noqa: E402
     compare_fins_off,
     compare_flared_cone,
@@ -86,10 +92,49 @@ def main() -> None:
     out.mkdir(parents=True, exist_ok=True)
     fig.savefig(out / "arcas_robin.png", dpi=120)
     print(f"\nplot: {out / 'arcas_robin.png'}")
+    drag(out)
     roll()
     flared_cone()
     bodies()
     calisto(out)
+
+
+def drag(out: Path) -> None:
+    """The Arcas Robin models' measured forebody axial force against the model's forebody drag,
+    fins on and off: the table and var/reports/aero-validation/arcas_robin_drag.png."""
+    data = ROOT / "tests" / "data" / "wind_tunnel" / "arcas_robin_drag.json"
+    print("\n== Arcas Robin forebody drag at zero incidence (base excluded), tunnel vs model")
+    points = compare_forebody_drag(data)
+    print("\n".join(forebody_drag_rows(points)))
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4.5), sharey=True)
+    grid = np.linspace(0.6, 4.7, 83)
+    for ax, config in zip(axes, ("short", "long"), strict=True):
+        for fins, color in ((True, "C0"), (False, "C1")):
+            sel = [p for p in points if p.configuration == config and p.fins == fins]
+            label = "fins on" if fins else "fins off"
+            ax.errorbar(
+                [p.mach for p in sel],
+                [p.measured for p in sel],
+                yerr=[p.uncertainty for p in sel],
+                fmt="o",
+                color=color,
+                label=f"wind tunnel, {label}",
+            )
+            ax.plot(
+                grid,
+                forebody_drag_curve(data, config, fins, grid),
+                "-",
+                color=color,
+                label=f"model, {label}",
+            )
+        ax.set_title(f"Arcas Robin, {config} body: forebody drag")
+        ax.set_xlabel("Mach")
+        ax.grid(alpha=0.3)
+    axes[0].set_ylabel("C_D forebody [-, body cross-section]")
+    axes[0].legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out / "arcas_robin_drag.png", dpi=120)
+    print(f"\nplot: {out / 'arcas_robin_drag.png'}")
 
 
 def bodies() -> None:

@@ -25,6 +25,18 @@ A blunt tip is replaced by the sharp profile beyond the cap (its drag is a separ
 The loading derivative follows the published form, which neglects ∂η/∂α (including it moves
 the afterbody and ogive predictions of the table in REFERENCES §1 by 6–40 %).
 
+A compression corner sharper than any attached oblique shock can turn (more than
+arcsin(1/γ) = 45.6°, the M → ∞ limit of the largest deflection, so the same panels at every
+Mach) has no shock-expansion solution: the turbulent boundary layer separates ahead of it, as
+ahead of a forward-facing step, and the face carries the free-interaction plateau pressure
+p₁(1 + M₁/2) (E. E. Zukoski, AIAA J. 5(10), 1967; turbulent, M 1.5–6) from the state p₁, M₁
+just ahead, the incoming loading carried on unchanged. On the Arcas Robin models' 57° base lip
+behind a 15° boattail (TN D-4014) the inviscid compression had given the lip 0.09–0.27 of drag
+at Mach 2.3–4.63, more than the measured forebody drag's whole excess over friction; the
+plateau gives 0.00–0.01, and the fins-on forebody drag then lies within −0.4 … +6.5 % of the
+tunnel's from Mach 1.5 (drag_validation.py). Separation ahead of milder flares (laminar layers;
+turbulent ones beyond about 20°) is not modelled.
+
 Outside the method's range, kept smooth in Mach: a tip slope steeper than 20° is replaced by
 a 12° secant tip cone (Haack/power/elliptical/blunt noses); where p₂ lies beyond p_c the
 pressure still relaxes towards p_c (|rate|); cones near detachment are read at a limited
@@ -143,6 +155,8 @@ class BodySupersonic:
     wave_cd: Array
 
 
+_MAX_ATTACHED_TURN_RAD = math.asin(1.0 / GAMMA)  # 45.58°: the largest deflection any attached
+# oblique shock turns (the M → ∞ limit of the θ–β–M relation)
 _VERTEX_MAX_RAD = math.radians(20.0)  # pointed noses up to this keep their own vertex
 _TIP_MAX_RAD = math.radians(12.0)  # secant tip cone of steeper noses (M_c > 1 from M 1.2)
 
@@ -292,6 +306,15 @@ def _body_supersonic(vehicle: Vehicle, mach: Array) -> BodySupersonic:
         else:  # cylinder or boattail: free-stream pressure; a boattail's lift from linear theory
             p_c, lam_c = p_inf, np.zeros_like(m)
         a = _relaxation_rate(g2, p_c - p2, cos2, rs, 2e-3 * np.abs(p_c - 1.0) + 1e-6 * q_over_p)
+        # A compression corner no attached shock can turn (module docstring): the boundary
+        # layer separates ahead of it and the face carries the free-interaction plateau pressure.
+        step = (d2 - d_prev) > _MAX_ATTACHED_TURN_RAD
+        if np.any(step):
+            p_step = p * (1.0 + 0.5 * mloc)
+            p2, p_c = np.where(step, p_step, p2), np.where(step, p_step, p_c)
+            lam2 = np.where(step, lam + carry, lam2)
+            lam_c = np.where(step, lam2, lam_c)
+            a = np.where(step, 0.0, a)
         e0, e1, e2, e3 = _exp_moments(a, length)
         ir = [rs * length + t * length**2 / 2]
         ir.append(rs * xs * length + (rs + t * xs) * length**2 / 2 + t * length**3 / 3)

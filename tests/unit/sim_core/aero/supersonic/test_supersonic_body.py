@@ -95,3 +95,39 @@ def test_blunt_and_steep_tipped_noses_give_finite_smooth_results():
         # stand near detachment
         assert np.max(np.abs(np.diff(cn, 2))) < 0.3
         assert np.max(np.abs(np.diff(cn[mach >= 1.6], 2))) < 0.05
+
+
+def _stepped_body(step_angle_deg):
+    """Fineness-5 ogive, 10-cal cylinder, then an outward step to 1.1 D at the given angle."""
+    h = 0.05 * D
+    comps = [
+        {"type": "nose", "shape": "ogive", "length": 5 * D, "diameter": D, "mass": 0},
+        {"type": "body", "length": 10 * D, "diameter": D, "mass": 0},
+        {
+            "type": "transition",
+            "length": h / math.tan(math.radians(step_angle_deg)),
+            "fore_diameter": D,
+            "aft_diameter": 1.1 * D,
+            "mass": 0,
+        },
+    ]
+    return aero_only_vehicle("stepped body", comps, 15.1 * D)
+
+
+@pytest.mark.parametrize("mach", [2.0, 3.0, 4.5])
+def test_a_step_no_attached_shock_can_turn_carries_the_separation_plateau_pressure(mach):
+    # A 70° step is beyond the largest deflection any attached oblique shock turns (45.6°):
+    # the face carries Zukoski's turbulent plateau p = p1(1 + M1/2); ten calibers of cylinder
+    # bring the local state back close to the free stream (p1 ≈ p∞, M1 ≈ M∞), so the step's
+    # drag is (M/2)/(γM²/2) on its annulus, (1.1² − 1)/1.1² of the reference (largest) section.
+    body = body_supersonic(_stepped_body(70.0), mach)
+    expected = (0.5 * mach) / (0.7 * mach * mach) * (1.1**2 - 1.0) / 1.1**2
+    assert float(body.wave_cd[2, 0]) == pytest.approx(expected, rel=0.05)
+
+
+def test_a_flare_an_attached_shock_can_turn_keeps_the_shock_expansion_pressure():
+    # 40° (below 45.6°): marched as before, the inviscid compression's pressure is far above the
+    # separation plateau the 70° step carries.
+    mach = 3.0
+    plateau = (0.5 * mach) / (0.7 * mach * mach) * (1.1**2 - 1.0) / 1.1**2
+    assert float(body_supersonic(_stepped_body(40.0), mach).wave_cd[2, 0]) > 2.0 * plateau

@@ -1,0 +1,57 @@
+"""Zero-lift forebody drag (sim_core.aero.drag_validation) against the Arcas Robin wind-tunnel
+models' measured axial force (NASA TN D-4013/D-4014; tests/data/wind_tunnel)."""
+
+import json
+from pathlib import Path
+
+import pytest
+
+from sim_core.aero.drag_validation import compare_forebody_drag, forebody_drag_rows
+
+DATA = Path(__file__).resolve().parents[3] / "data" / "wind_tunnel"
+DRAG = DATA / "arcas_robin_drag.json"
+
+
+@pytest.fixture(scope="module")
+def points():
+    return compare_forebody_drag(DRAG)
+
+
+def test_drag_data_pairs_fins_on_and_off_at_the_normal_force_data_mach_numbers():
+    # The drag readings come from the same reports and Mach numbers as the normal-force ones:
+    # a transcription slip (a missing or misplaced row) shows up as a mismatch.
+    drag = json.loads(DRAG.read_text())["configurations"]
+    cn = json.loads((DATA / "arcas_robin.json").read_text())["configurations"]
+    for name, conf in drag.items():
+        on = sorted(r[0] for r in conf["rows"] if r[1] == "on")
+        off = sorted(r[0] for r in conf["rows"] if r[1] == "off")
+        assert on == off == sorted(float(m) for m in cn[name]["cn"])
+        # every body's drag is larger with its fins than without
+        by = {(r[0], r[1]): r[2] for r in conf["rows"]}
+        assert all(by[(m, "on")] > by[(m, "off")] for m in on)
+
+
+def test_supersonic_forebody_drag_is_within_ten_percent_of_the_tunnel(points):
+    # Plot-reading uncertainty is 0.0016-0.003 on 0.18-0.49 (under 2 %); Barrowman's ±10 %.
+    sup = [p for p in points if p.fins and p.mach >= 1.5]
+    assert len(sup) == 11
+    worst = max(sup, key=lambda p: abs(p.error))
+    assert abs(worst.error) < 0.10, worst
+
+
+def test_forebody_drag_leaves_out_the_base_and_sums_its_terms(points):
+    p = next(q for q in points if q.configuration == "short" and q.fins and q.mach == 2.96)
+    assert p.model == pytest.approx(sum(p.terms.values()), rel=1e-12)
+    assert "base" not in p.terms and p.terms["friction_fins"] > 0.0
+
+
+def test_fins_off_rows_have_no_fin_terms(points):
+    off = [p for p in points if not p.fins]
+    assert len(off) == 22
+    assert all(p.terms["friction_fins"] == 0.0 and p.terms["fin_wave"] == 0.0 for p in off)
+
+
+def test_drag_table_summarises_every_point_and_band(points):
+    rows = forebody_drag_rows(points)
+    assert len(rows) == 1 + len(points) + 6
+    assert rows[-1].startswith("fins off M >= 1.5")
