@@ -3,8 +3,8 @@
 classical-interference option; then against RASAero II's export of RocketPy's Calisto (another
 code; tests/data/rasaero), coefficients and the flight on the imported table; and the Basic
 Finner's roll damping against Barrowman's theory and the wind tunnel; and the Arcas Robin's
-measured forebody drag. Writes var/reports/aero-validation/arcas_robin.png,
-arcas_robin_drag.png and calisto_rasaero.png.
+measured forebody drag and its bodies' normal force at 6–21°. Writes
+var/reports/aero-validation/arcas_robin.png, arcas_robin_drag.png and calisto_rasaero.png.
 
     python scripts/validate_aero.py   (or: make validate-aero)
 """
@@ -26,6 +26,7 @@ from sim_core.aero.drag_validation import (  # noqa: E402
     forebody_drag_curve,
     forebody_drag_rows,
 )
+from sim_core.aero.high_alpha_validation import compare_high_alpha, high_alpha_rows  # noqa: E402
 from sim_core.aero.validation import (  # noqa: E402
     compare_fins_off,
     compare_flared_cone,
@@ -93,6 +94,7 @@ def main() -> None:
     fig.savefig(out / "arcas_robin.png", dpi=120)
     print(f"\nplot: {out / 'arcas_robin.png'}")
     drag(out)
+    high_alpha()
     roll()
     flared_cone()
     bodies()
@@ -135,6 +137,15 @@ def drag(out: Path) -> None:
     fig.tight_layout()
     fig.savefig(out / "arcas_robin_drag.png", dpi=120)
     print(f"\nplot: {out / 'arcas_robin_drag.png'}")
+
+
+def high_alpha() -> None:
+    """The Arcas Robin bodies' measured C_N at 6–21° (fins off) against the model, with
+    Jorgensen's body lift and with Galejs's fixed K = 1.1."""
+    data = ROOT / "tests" / "data" / "wind_tunnel" / "arcas_robin_high_alpha.json"
+    for label, aero in (("Jorgensen (default)", None), ("Galejs K = 1.1", {"crossflow_k": 1.1})):
+        print(f"\n== Arcas Robin bodies (fins off) at 6-21 deg, Mach 1.5-4.63, body lift {label}")
+        print("\n".join(high_alpha_rows(compare_high_alpha(data, aero))))
 
 
 def bodies() -> None:
