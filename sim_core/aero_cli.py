@@ -94,10 +94,12 @@ def cmd_aero(args: argparse.Namespace) -> int:
     from .aero.crossflow import body_crossflow, crossflow_factor
 
     interference = {"pitts": "Pitts K_W(B) + K_B(W)", "barrowman": "classical 1 + r/(s + r)"}
-    k = "Jorgensen eta*C_dc" if a.crossflow_k is None else "file's crossflow_k"
+    k = "Jorgensen eta*C_dn at M sin(alpha) = 0" if a.crossflow_k is None else "file's crossflow_k"
+    rises = ", rising with M sin(alpha)" if a.crossflow_k is None else ""
     print(
         f"fin-body interference {interference[a.interference]}; body lift "
-        f"{body_crossflow(vehicle).k:.3f}*sin^2(alpha) ({k} = {crossflow_factor(vehicle):.3f})"
+        f"{body_crossflow(vehicle).k:.3f}*sin^2(alpha) ({k} = {crossflow_factor(vehicle):.3f}"
+        f"{rises})"
     )
     widths = [max(len(h), 8) for _, h, _ in COLUMNS]
     print("  ".join(h.rjust(w) for (_, h, _), w in zip(COLUMNS, widths, strict=True)))

@@ -198,7 +198,7 @@ class Aerodynamics(_Model):
     cna_scale: Annotated[float, Field(gt=0)] = 1.0
     surface_roughness: NonNegLength = 20e-6
     interference: Literal["pitts", "barrowman"] = "pitts"
-    # Body lift K·(A_plan/A_ref)·sin²α (aero/crossflow.py): None is Jorgensen's η(l/d)·C_dc,
+    # Body lift K·(A_plan/A_ref)·sin²α (aero/crossflow.py): None is Jorgensen's η·C_dn(M sin α),
     # 0 leaves only linear theory.
     crossflow_k: Annotated[float, Field(ge=0, le=3)] | None = None
 

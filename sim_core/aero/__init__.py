@@ -38,8 +38,9 @@ class AeroCoefficients:
       distributed lift, from which :meth:`pitch_damping_sum` forms Σ CNα_i·(x_i − x_cg)² as the
       flight core does;
     - ``cn_crossflow`` [-] and ``crossflow_x_m`` [m]: the viscous body lift
-      C_N,cf = cn_crossflow·sin²α and where it acts (crossflow.py); :meth:`normal_force` adds it
-      to the linear term at a finite incidence.
+      C_N,cf = cn_crossflow·r(M_n)·sin²α and where it acts (crossflow.py), r the tabulated
+      ``crossflow_ratio`` at the cross-flow Mach number M_n = M·|sin α| (1 at M_n = 0);
+      :meth:`normal_force` adds it to the linear term at a finite incidence.
     The raw computed values: ``cd_scale``/``cna_scale`` and imported tables are not applied.
     """
 
@@ -59,13 +60,21 @@ class AeroCoefficients:
     moment_sums: tuple[float, float, float] | None = None
     cn_crossflow: float = 0.0
     crossflow_x_m: float = 0.0
+    crossflow_ratio: tuple[float, ...] = (1.0,)
 
     def normal_force(self, alpha_rad: float) -> tuple[float, float]:
         """(C_N, x_CP [m aft of the nose tip]) at incidence α [rad], as the flight core forms
-        them: CNα·sin α at ``cp_m`` plus the cross-flow term cn_crossflow·sin α·|sin α| at
-        ``crossflow_x_m``. At α = 0 the CP is the linear ``cp_m``."""
+        them: CNα·sin α at ``cp_m`` plus the cross-flow term cn_crossflow·r(M_n)·sin α·|sin α|
+        at ``crossflow_x_m``. At α = 0 the CP is the linear ``cp_m``."""
+        from .crossflow import CROSSFLOW_MACH_STEP
+
         s = math.sin(alpha_rad)
-        lin, cf = self.cn_alpha * s, self.cn_crossflow * s * abs(s)
+        mn = abs(self.mach * s) / CROSSFLOW_MACH_STEP
+        i = min(int(mn), len(self.crossflow_ratio) - 1)
+        ratio = self.crossflow_ratio[i]
+        if i + 1 < len(self.crossflow_ratio):
+            ratio += (mn - i) * (self.crossflow_ratio[i + 1] - ratio)
+        lin, cf = self.cn_alpha * s, self.cn_crossflow * ratio * s * abs(s)
         cn = lin + cf
         if abs(cn) < 1e-300:
             return 0.0, self.cp_m
@@ -149,4 +158,5 @@ def coefficients(
         moment_sums=(cn, float(cnx_i.sum()), float(parts.cn_xx[:, 0].sum())),
         cn_crossflow=cross.k,
         crossflow_x_m=cross.x_m,
+        crossflow_ratio=cross.ratio,
     )

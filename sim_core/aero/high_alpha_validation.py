@@ -4,7 +4,7 @@ The data (``tests/data/wind_tunnel/arcas_robin_high_alpha.json``): NASA TN D-401
 normal force of the short and long Arcas Robin bodies at 6–21° incidence, Mach 1.5–4.63. Where
 the linear comparisons (validation.py) fit slopes over ±4°, here the model's C_N(α) itself is
 compared point by point: the linear shock-expansion normal force plus the body's viscous
-cross-flow lift (crossflow.py, Jorgensen's η·C_dc·(A_plan/A_ref)·sin²α), which is most of the
+cross-flow lift (crossflow.py, Jorgensen's η·C_dn(M sin α)·(A_plan/A_ref)·sin²α), most of the
 normal force above about 10°.
 """
 

@@ -39,8 +39,9 @@ class AeroTables:
     alt0_m: float
     alt_step_m: float
     cd: np.ndarray  # (2, n_alt, n_mach): power off, power on
-    crossflow_k: float = 0.0  # body lift C_N,cf / sin²α on A_ref (crossflow.py)
+    crossflow_k: float = 0.0  # body lift C_N,cf / sin²α on A_ref at M·sin α = 0 (crossflow.py)
     crossflow_x_m: float = 0.0  # where it acts [m aft of the nose tip]
+    crossflow_ratio: tuple[float, ...] = ()  # its ratio on crossflow.py's M·sin α grid
 
 
 def mach_grid() -> np.ndarray:
@@ -214,7 +215,7 @@ def _build(vehicle: Vehicle) -> _Build:
         cd[1] = terms["total"]
         base_cd = np.asarray(terms["base"], dtype=float)
     cross = body_crossflow(vehicle)
-    tables = AeroTables(MACH_STEP, aero, 0.0, ALT_STEP_M, cd, cross.k, cross.x_m)
+    tables = AeroTables(MACH_STEP, aero, 0.0, ALT_STEP_M, cd, cross.k, cross.x_m, cross.ratio)
     return _Build(tables, base_cd, base_area_m2(vehicle) if base_cd is not None else 0.0)
 
 

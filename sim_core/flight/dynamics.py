@@ -44,6 +44,7 @@ from .layout import (
     A_XCP,
     C_CDA,
     C_LAG,
+    CF_MACH_STEP,
     DROGUE,
     LANDED,
     M_CG,
@@ -54,11 +55,13 @@ from .layout import (
     M_T,
     M_THRUST,
     MAIN,
+    N_CF_MACH,
     P_ALT0_CD,
     P_AREF,
     P_CANT,
     P_CD_SCALE,
     P_CF,
+    P_CF_RATIO,
     P_CG_SHIFT,
     P_CNA_SCALE,
     P_CP_SHIFT,
@@ -216,6 +219,15 @@ def aero_at(mach: float, par: np.ndarray, aero: np.ndarray, out: np.ndarray) -> 
     i, w = grid_cell(mach, 0.0, par[P_DMACH], int(par[P_NMACH]))
     for k in range(6):
         out[k] = aero[i, k] + w * (aero[i + 1, k] - aero[i, k])
+
+
+@njit(cache=True)
+def crossflow_ratio(crossflow_mach: float, par: np.ndarray) -> float:
+    """The body lift's coefficient at cross-flow Mach number M·sin α over its value at 0
+    (aero/crossflow.py), linear on the uniform grid stored in par from P_CF_RATIO."""
+    i, w = grid_cell(crossflow_mach, 0.0, CF_MACH_STEP, N_CF_MACH)
+    j = P_CF_RATIO + i
+    return par[j] + w * (par[j + 1] - par[j])
 
 
 @njit(cache=True)
@@ -480,7 +492,8 @@ def rhs(
     if lat > 1e-12 and qdyn > 0.0:
         sa = math.sin(alpha)
         fn_lin = qdyn * aref * cna * sa
-        fn_cf = qdyn * aref * par[P_CF] * sa * sa  # viscous body lift, acts at P_XCF
+        # viscous body lift, acts at P_XCF; its coefficient depends on the cross-flow Mach
+        fn_cf = qdyn * aref * par[P_CF] * crossflow_ratio(mach * sa, par) * sa * sa
         fn = fn_lin + fn_cf
         fy = -fn * vb[1] / lat
         fz = -fn * vb[2] / lat

@@ -4,6 +4,8 @@ Numba folds module-level integers into the compiled code, so named indices cost 
 the hot path free of Python objects and dicts.
 """
 
+from ..aero.crossflow import CROSSFLOW_MACH_STEP, N_CROSSFLOW_MACH
+
 # --- state vector y ---------------------------------------------------------------------------
 # position ENU [m] relative to the pad, velocity [m/s] in the same (Earth-fixed) frame,
 # attitude quaternion body -> ENU (scalar first), body angular rates [rad/s].
@@ -66,10 +68,15 @@ PHASE_NAMES = ("rail", "powered", "coast", "drogue", "main", "landed")
     P_DESCENT_CDA,  # body drag area used in parachute descent [m²]
     P_LIQUID,  # 1 for a pressure-fed liquid engine, 0 for a thrust-curve motor
     P_ATOL_ENGINE,  # absolute tolerance of the engine states (kg, K)
-    P_CF,  # body cross-flow lift C_N,cf / sin²α on A_ref (aero/crossflow.py)
+    P_CF,  # body cross-flow lift C_N,cf / sin²α on A_ref at M·sin α = 0 (aero/crossflow.py)
     P_XCF,  # where it acts [m aft of the nose tip]
 ) = range(47)
-N_PAR = 47
+# Then the cross-flow coefficient's ratio to its M·sin α = 0 value on aero/crossflow.py's uniform
+# grid of the cross-flow Mach number M·sin α (step CF_MACH_STEP, N_CF_MACH points, held past it).
+P_CF_RATIO = 47
+N_CF_MACH = N_CROSSFLOW_MACH
+CF_MACH_STEP = CROSSFLOW_MACH_STEP
+N_PAR = P_CF_RATIO + N_CF_MACH
 
 # --- aero table columns (uniform Mach grid) ----------------------------------------------------
 A_CNA, A_XCP, A_S1, A_S2, A_CLD, A_CLP = range(6)

@@ -198,6 +198,7 @@ def prepare(
         cd = np.zeros((2, 2, n))
         mach_step, alt0, alt_step = MACH_STEP, 0.0, ALT_STEP_M
         cross_k = cross_x = 0.0
+        cross_ratio = (1.0,) * L.N_CF_MACH
     else:
         from ..aero.tables import build_tables
 
@@ -205,6 +206,7 @@ def prepare(
         aero, cd = tabs.aero, tabs.cd
         mach_step, alt0, alt_step = tabs.mach_step, tabs.alt0_m, tabs.alt_step_m
         cross_k, cross_x = tabs.crossflow_k, tabs.crossflow_x_m
+        cross_ratio = tabs.crossflow_ratio or (1.0,) * L.N_CF_MACH
     par[L.P_DMACH] = mach_step
     par[L.P_NMACH] = aero.shape[0]
     par[L.P_ALT0_CD] = alt0 + 0.0
@@ -244,6 +246,7 @@ def prepare(
     par[L.P_CNA_SCALE] = vehicle.aerodynamics.cna_scale * opt.cna_scale
     par[L.P_CP_SHIFT] = opt.cp_shift_m
     par[L.P_CF], par[L.P_XCF] = cross_k, cross_x
+    par[L.P_CF_RATIO : L.P_CF_RATIO + L.N_CF_MACH] = cross_ratio
     par[L.P_CG_SHIFT] = opt.cg_shift_m
     par[L.P_TMAX] = opt.max_time_s
     par[L.P_RTOL] = opt.rtol

@@ -32,7 +32,10 @@ def test_aero_command_names_the_interference_and_body_lift_models(tmp_path, caps
     text = capsys.readouterr().out
     v = load_vehicle(hpr)
     eta_k = crossflow_eta(v.length_m / v.reference_diameter_m) * CROSSFLOW_DRAG
-    assert "Pitts K_W(B) + K_B(W)" in text and f"Jorgensen eta*C_dc = {eta_k:.3f}" in text
+    assert (
+        "Pitts K_W(B) + K_B(W)" in text
+        and f"Jorgensen eta*C_dn at M sin(alpha) = 0 = {eta_k:.3f}" in text
+    )
     raw = json.loads(hpr.read_text())
     raw["aerodynamics"] = {"interference": "barrowman", "crossflow_k": 1.1}
     raw["motor"]["file"] = str((hpr.parent / raw["motor"]["file"]).resolve())

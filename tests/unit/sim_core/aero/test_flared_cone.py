@@ -30,6 +30,7 @@ def test_normal_force_where_the_flare_flow_is_attached(points):
 
 def test_attached_flow_model_reads_high_where_the_flare_separates(points):
     # From Mach 2.96 the laminar boundary layer separates ahead of the flare (the report), which
-    # unloads it; the model, attached flow only, reads +15 … +20 % at Mach 3.95 and 4.63.
+    # unloads it; the model, attached flow only, reads +23 … +25 % at Mach 3.95 and 4.63 (its body
+    # lift, fitted over 0–8° like the tunnel, grows with M·sin α up to 0.64 there).
     separated = [p for p in points if p.mach >= 3.95]
-    assert all(0.11 < p.cn_alpha_error < 0.24 for p in separated)
+    assert all(0.15 < p.cn_alpha_error < 0.30 for p in separated)

@@ -25,12 +25,27 @@ def test_every_measured_point_is_compared(points):
         assert np.all(np.diff(cn) > 0)
 
 
-def test_below_ten_degrees_the_model_is_right_on_average(points):
-    # 22 points at 5.5–8.5°, each read to ±0.02–0.03 in C_N of 0.3–1.3 (2–10 %): the mean error
-    # is within ±10 % (it is −2 %), though single Mach numbers range −29 … +23 %.
-    low = np.array([p.error for p in points if p.alpha_deg < 10.0])
-    assert low.size == 22
-    assert abs(low.mean()) < 0.10
+def _band_means(points):
+    bands = ((0.0, 10.0), (10.0, 15.0), (15.0, 90.0))
+    return [np.mean([p.error for p in points if lo <= p.alpha_deg < hi]) for lo, hi in bands]
+
+
+def test_the_model_is_right_on_average_in_every_incidence_band(points):
+    # 22, 20 and 20 points below 10°, at 10–15° and above 15°, each read to ±0.02–0.03 in C_N
+    # of 0.3–6 (under 10 %, mostly 1–3 %, so a band mean's reading error is about 1 %): each
+    # band's mean error is within ±10 % (+3 / +4 / +5 %), single Mach numbers −23 … +25 %.
+    assert all(abs(m) < 0.10 for m in _band_means(points))
+
+
+def test_crossflow_mach_dependence_removes_the_large_incidence_shortfall(points):
+    # The same bodies with the coefficient frozen at its low-speed value η(l/d)·1.2 (0.89 and
+    # 0.92, as a fixed K) read 17 and 24 % low on average above 10°: C_dn's rise with M·sin α
+    # (Jorgensen's Figs. 1 and 5) is what the measured normal force shows.
+    frozen = compare_high_alpha(DATA, {"crossflow_k": 0.9})
+    low_speed = _band_means(frozen)
+    assert low_speed[1] < -0.12 and low_speed[2] < -0.18
+    now = _band_means(points)
+    assert all(abs(m) < abs(f) for m, f in zip(now[1:], low_speed[1:], strict=True))
 
 
 def test_the_body_lift_term_is_most_of_the_normal_force_at_large_incidence():
