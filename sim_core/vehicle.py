@@ -185,7 +185,9 @@ class Aerodynamics(_Model):
     when ``rasaero_csv`` is, else computed). ``cd_scale``/``cna_scale`` multiply the
     coefficients (Monte Carlo dispersions). ``crossflow_k`` is K of the viscous body lift
     K·(A_plan/A_ref)·sin²α added to either model (aero/crossflow.py; unset: Jorgensen's
-    η(l/d)·1.2; 0 switches it off)."""
+    η·C_dn(M sin α); 0 switches it off). ``boundary_layer``: "natural" transition (a laminar run
+    up to Re 5·10⁵ on each surface) or "tripped" (turbulent from every leading edge, as with a
+    grit strip or rough leading edges)."""
 
     model: Literal["computed", "tables"] = "computed"
     cd_power_off: str | None = None
@@ -197,6 +199,7 @@ class Aerodynamics(_Model):
     cd_scale: Annotated[float, Field(gt=0)] = 1.0
     cna_scale: Annotated[float, Field(gt=0)] = 1.0
     surface_roughness: NonNegLength = 20e-6
+    boundary_layer: Literal["natural", "tripped"] = "natural"
     interference: Literal["pitts", "barrowman"] = "pitts"
     # Body lift K·(A_plan/A_ref)·sin²α (aero/crossflow.py): None is Jorgensen's η·C_dn(M sin α),
     # 0 leaves only linear theory.

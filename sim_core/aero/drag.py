@@ -12,13 +12,15 @@ and thesis Eq. 3.108–3.112, 3.142–3.145. Every coefficient is on A_ref = π 
   rather than the printed 1700); Re below 10⁴ is held at 10⁴. The rough-wall limit
   0.032·(k/ℓ)^0.2 (Eq. 3.74) applies where it exceeds the smooth value, which is where Eq. 3.73's
   critical Reynolds number puts it (the corner between the two laws rounded C¹ where they lie
-  within 10 % of each other). Compressibility, smooth wall: turbulent skin friction
-  /(1 + 0.15 M²)^0.58 (Eq. 3.109, adiabatic wall; within 1.5 % of 1 − 0.1 M² up to M 0.8 and
-  continuous through M 1, where the thesis's subsonic and supersonic forms are not), laminar
-  /(1 + 0.045 M²)^0.25 (Eq. 3.108); the laminar run's A/Re term takes the factor that keeps Cf
-  continuous at Re_crit. Rough wall 1 − 0.1 M² below M 0.9, 1/(1 + 0.18 M²) above M 1.1
-  (Eq. 3.110), blended smoothly between. The body takes Re and k/ℓ on the body length, each fin
-  set on its mean aerodynamic chord (its boundary layer starts at its own leading edge).
+  within 10 % of each other). A file's ``boundary_layer: "tripped"`` (a grit strip, rough leading
+  edges) drops the laminar run: turbulent from every leading edge. Compressibility, smooth wall:
+  turbulent skin friction /(1 + 0.15 M²)^0.58 (Eq. 3.109, adiabatic wall; within 1.5 % of
+  1 − 0.1 M² up to M 0.8 and continuous through M 1, where the thesis's subsonic and supersonic
+  forms are not), laminar /(1 + 0.045 M²)^0.25 (Eq. 3.108); the laminar run's A/Re term takes
+  the factor that keeps Cf continuous at Re_crit. Rough wall 1 − 0.1 M² below M 0.9,
+  1/(1 + 0.18 M²) above M 1.1 (Eq. 3.110), blended smoothly between. The body takes Re and k/ℓ
+  on the body length, each fin set on its mean aerodynamic chord (its boundary layer starts at
+  its own leading edge).
 - body friction: Cf·(1 + 1/(2 f_B))·A_wet,body/A_ref, f_B = body length/d_ref (the fineness
   correction of Eq. 3.117 in Niskanen's form); fins: Cf·(1 + 2t/c̄)·2N·A_fin/A_ref (both faces,
   nothing subtracted where the fins join the body).
@@ -116,26 +118,31 @@ def _rough_compressibility(m: Array) -> Array:
     return (1.0 - w) * (1.0 - 0.1 * m * m) + w / (1.0 + 0.18 * m * m)
 
 
-def _compressible_smooth_cf(re: ArrayLike, m: Array) -> Array:
+def _compressible_smooth_cf(re: ArrayLike, m: Array, tripped: bool = False) -> Array:
     """Smooth-wall Cf with compressibility: laminar × (1 + 0.045M²)^−¼ (Eq. 3.108), turbulent ×
     (1 + 0.15M²)^−0.58 (Eq. 3.109); the laminar run's A/Re term takes the factor that makes Cf
-    continuous at Re_crit."""
+    continuous at Re_crit. ``tripped``: turbulent from the leading edge (no laminar run)."""
     r = np.maximum(np.asarray(re, dtype=float), _RE_MIN)
-    f_lam = (1.0 + 0.045 * m * m) ** -0.25
     f_turb = (1.0 + 0.15 * m * m) ** -0.58
+    if tripped:
+        return turbulent_cf(r) * f_turb
+    f_lam = (1.0 + 0.045 * m * m) ** -0.25
     ct, cl = float(turbulent_cf(RE_CRIT)), float(laminar_cf(RE_CRIT))
     f_run = (ct * f_turb - cl * f_lam) / (ct - cl)
     turb = turbulent_cf(r) * f_turb - _A_TRANSITION / r * f_run
     return np.where(r < RE_CRIT, laminar_cf(r) * f_lam, turb)
 
 
-def skin_friction(re: ArrayLike, roughness_ratio: float = 0.0, mach: ArrayLike = 0.0) -> Array:
+def skin_friction(
+    re: ArrayLike, roughness_ratio: float = 0.0, mach: ArrayLike = 0.0, tripped: bool = False
+) -> Array:
     """Skin-friction coefficient [-] for Reynolds number ``re`` (on the length ℓ), equivalent
     sand roughness k/ℓ = ``roughness_ratio`` and Mach number: the larger of the compressible
     smooth-wall value and the compressible rough-wall limit 0.032·(k/ℓ)^0.2 (Eq. 3.71–3.76,
-    3.108–3.110; forms in the module docstring)."""
+    3.108–3.110; forms in the module docstring). ``tripped``: the smooth-wall value is the fully
+    turbulent one, without the laminar run ahead of transition."""
     m = np.abs(np.asarray(mach, dtype=float))
-    smooth = _compressible_smooth_cf(re, m)
+    smooth = _compressible_smooth_cf(re, m, tripped)
     if roughness_ratio <= 0.0:
         return smooth
     rough = 0.032 * roughness_ratio**0.2 * _rough_compressibility(m)
@@ -393,14 +400,15 @@ def drag_breakdown(
     m = np.abs(m_in)
     g = cached_per_vehicle(vehicle, "drag", _geometry)
     k_s = vehicle.aerodynamics.surface_roughness
+    tripped = vehicle.aerodynamics.boundary_layer == "tripped"
     out: dict[str, Array] = {}
 
-    cf_body = skin_friction(re_in * g.length, k_s / g.length, m)
+    cf_body = skin_friction(re_in * g.length, k_s / g.length, m, tripped)
     out["friction_body"] = cf_body * (1.0 + 0.5 / g.fineness) * g.wet_body / g.a_ref
 
     fin_f = np.zeros_like(m)
     for f in g.fins:
-        cf = skin_friction(re_in * f.mac, k_s / f.mac, m)
+        cf = skin_friction(re_in * f.mac, k_s / f.mac, m, tripped)
         fin_f = fin_f + cf * (1.0 + 2.0 * f.thickness / f.mac) * 2 * f.count * f.area / g.a_ref
     out["friction_fins"] = fin_f
     out["nose_tip"] = 0.5 * 0.85 * stagnation_pressure_coefficient(m) * g.tip_area / g.a_ref

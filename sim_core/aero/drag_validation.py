@@ -7,7 +7,9 @@ at α = 0 and the tunnels' 9.84·10⁶ per metre with transition fixed by grit. 
 the balance-chamber term) — so the model is compared without its base term: C_D,forebody =
 C_D0 − C_D,base from :func:`drag.drag_breakdown` at the tunnel's Reynolds number, each
 configuration's vehicle file as it is (its aerodynamics block gives the polished model's
-surface roughness), and the fins-off rows with the fin sets removed.
+surface roughness and the tripped boundary layer of the grit strips), and the fins-off rows with
+the fin sets removed. The fins' own drag is the difference of the two
+(:func:`fin_drag_increments`).
 """
 
 from __future__ import annotations
@@ -24,6 +26,7 @@ from .validation import _vehicle
 __all__ = [
     "ForebodyDragPoint",
     "compare_forebody_drag",
+    "fin_drag_increments",
     "forebody_drag_curve",
     "forebody_drag_rows",
 ]
@@ -97,6 +100,19 @@ def forebody_drag_curve(
     return np.asarray(b["total"] - b["base"])
 
 
+def fin_drag_increments(
+    points: list[ForebodyDragPoint],
+) -> list[tuple[str, float, float, float]]:
+    """Per configuration and Mach number with both rows: (configuration, Mach, measured, model)
+    fin drag increment, fins on minus fins off [-, on the body cross-section]."""
+    by = {(p.configuration, p.mach, p.fins): p for p in points}
+    return [
+        (c, m, p.measured - by[(c, m, False)].measured, p.model - by[(c, m, False)].model)
+        for (c, m, fins), p in by.items()
+        if fins and (c, m, False) in by
+    ]
+
+
 def forebody_drag_rows(points: list[ForebodyDragPoint]) -> list[str]:
     """Printable table of :func:`compare_forebody_drag`: per point the measurement, the model,
     the error and the model's friction / nose / transitions / fin-pressure split; then the error
@@ -121,4 +137,9 @@ def forebody_drag_rows(points: list[ForebodyDragPoint]) -> list[str]:
                 f"fins {'on ' if fins else 'off'} {label:<11} {e.min():+7.1%} … {e.max():+6.1%}"
                 f" (n = {e.size})"
             )
+    inc = fin_drag_increments(points)
+    rows.append("fin drag increment (on - off), measured / model:")
+    for config in dict.fromkeys(c for c, *_ in inc):
+        cells = "  ".join(f"{m:g}: {a:.3f}/{b:.3f}" for c, m, a, b in inc if c == config)
+        rows.append(f"  {config:<6} {cells}")
     return rows

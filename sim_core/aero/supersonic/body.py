@@ -33,7 +33,7 @@ p₁(1 + M₁/2) (E. E. Zukoski, AIAA J. 5(10), 1967; turbulent, M 1.5–6) from
 just ahead, the incoming loading carried on unchanged. On the Arcas Robin models' 57° base lip
 behind a 15° boattail (TN D-4014) the inviscid compression had given the lip 0.09–0.27 of drag
 at Mach 2.3–4.63, more than the measured forebody drag's whole excess over friction; the
-plateau gives 0.00–0.01, and the fins-on forebody drag then lies within −0.4 … +6.5 % of the
+plateau gives 0.00–0.01, and the fins-on forebody drag then lies within +5 … +12 % of the
 tunnel's from Mach 1.5 (drag_validation.py). Separation ahead of milder flares (laminar layers;
 turbulent ones beyond about 20°) is not modelled.
 

@@ -89,6 +89,34 @@ def test_friction_is_continuous_through_transition_and_tends_to_turbulent():
     assert float(laminar_cf(RE_CRIT)) == pytest.approx(1.328 / math.sqrt(RE_CRIT))
 
 
+def test_tripped_boundary_layer_is_turbulent_from_the_leading_edge():
+    # A grit strip or rough leading edge: the fully turbulent law at every Re, with its
+    # compressibility factor; it exceeds the natural-transition value most where the laminar
+    # run is long (Re near Re_crit) and tends to it at high Re.
+    for re, mach in ((2e5, 0.3), (7e5, 0.6), (1e7, 2.0)):
+        tripped = float(skin_friction(re, 0.0, mach, tripped=True))
+        assert tripped == pytest.approx(
+            float(turbulent_cf(re)) * (1 + 0.15 * mach**2) ** -0.58, rel=1e-12
+        )
+        assert tripped > float(skin_friction(re, 0.0, mach))
+    ratio = [float(skin_friction(re, tripped=True)) / float(skin_friction(re)) for re in (7e5, 1e9)]
+    assert ratio[0] > 1.8 and ratio[1] == pytest.approx(1.0, abs=3e-3)
+
+
+def test_vehicle_files_boundary_layer_option_raises_friction_not_pressure_drag():
+    natural = _finned()
+    tripped = aero_only_vehicle(
+        "test",
+        [c.model_dump() for c in natural.components],
+        natural.length_m,
+        {"surface_roughness": 20e-6, "boundary_layer": "tripped"},
+    )
+    a = drag_breakdown(natural, 0.5, 3e6)
+    b = drag_breakdown(tripped, 0.5, 3e6)
+    assert b["friction_fins"] > a["friction_fins"] and b["friction_body"] >= a["friction_body"]
+    assert b["base"] == a["base"] and b["nose_pressure"] == a["nose_pressure"]
+
+
 def test_rough_wall_limit_takes_over_at_high_reynolds():
     k_over_l = 20e-6 / 2.5
     assert float(skin_friction(1e9, k_over_l)) == pytest.approx(0.032 * k_over_l**0.2, rel=1e-12)
