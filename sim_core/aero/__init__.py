@@ -66,14 +66,10 @@ class AeroCoefficients:
         """(C_N, x_CP [m aft of the nose tip]) at incidence α [rad], as the flight core forms
         them: CNα·sin α at ``cp_m`` plus the cross-flow term cn_crossflow·r(M_n)·sin α·|sin α|
         at ``crossflow_x_m``. At α = 0 the CP is the linear ``cp_m``."""
-        from .crossflow import CROSSFLOW_MACH_STEP
+        from .crossflow import ratio_at
 
         s = math.sin(alpha_rad)
-        mn = abs(self.mach * s) / CROSSFLOW_MACH_STEP
-        i = min(int(mn), len(self.crossflow_ratio) - 1)
-        ratio = self.crossflow_ratio[i]
-        if i + 1 < len(self.crossflow_ratio):
-            ratio += (mn - i) * (self.crossflow_ratio[i + 1] - ratio)
+        ratio = float(ratio_at(self.crossflow_ratio, self.mach * s))
         lin, cf = self.cn_alpha * s, self.cn_crossflow * ratio * s * abs(s)
         cn = lin + cf
         if abs(cn) < 1e-300:

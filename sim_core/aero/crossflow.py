@@ -64,6 +64,7 @@ __all__ = [
     "crossflow_eta",
     "crossflow_factor",
     "crossflow_ratio_table",
+    "ratio_at",
 ]
 
 GALEJS_K = 1.1
@@ -122,6 +123,13 @@ def crossflow_coefficient(fineness: float, crossflow_mach: ArrayLike) -> np.ndar
     return np.interp(mn, _MN, _ETA_CDN) * (1.0 + own * fade)
 
 
+def ratio_at(ratio: tuple[float, ...], crossflow_mach: ArrayLike) -> np.ndarray:
+    """A ratio table of :func:`crossflow_ratio_table` read at cross-flow Mach number(s) M_n [-]:
+    linear between its grid points (spacing :data:`CROSSFLOW_MACH_STEP`), held past the last."""
+    grid = CROSSFLOW_MACH_STEP * np.arange(len(ratio))
+    return np.interp(np.abs(np.asarray(crossflow_mach, dtype=float)), grid, ratio)
+
+
 @dataclass(frozen=True)
 class Crossflow:
     """``k``: C_N,cf / sin²α [-] on A_ref at cross-flow Mach number 0; ``x_m``: where it acts
@@ -135,9 +143,8 @@ class Crossflow:
     ratio: tuple[float, ...] = (1.0,) * N_CROSSFLOW_MACH
 
     def ratio_at(self, crossflow_mach: ArrayLike) -> np.ndarray:
-        """The tabulated ratio at M_n [-], linear between grid points, held past the last."""
-        grid = CROSSFLOW_MACH_STEP * np.arange(len(self.ratio))
-        return np.interp(np.abs(np.asarray(crossflow_mach, dtype=float)), grid, self.ratio)
+        """The tabulated ratio at M_n [-] (:func:`ratio_at`)."""
+        return ratio_at(self.ratio, crossflow_mach)
 
     def normal_force(self, alpha_rad: float | np.ndarray, mach: float = 0.0) -> np.ndarray:
         """C_N,cf at incidence α [rad] and free-stream Mach ``mach``, odd in α:
