@@ -284,8 +284,13 @@ class Mission(_Model):
     requirement: Literal["thesis", "nasa"] | None = None
 
 
+_STEP_TOLERANCE = 0.01  # adjacent diameters within 1 % count as continuous (a tube's fit)
+
+
 class Vehicle(_Model):
-    """A validated vehicle. Lengths in m, masses in kg, SI throughout."""
+    """A validated vehicle. Lengths in m, masses in kg, SI throughout. The body's outline is
+    continuous: each nose, tube or transition starts at the diameter the one ahead ends with
+    (within 1 %)."""
 
     name: str
     description: str = ""  # free text for people: where the design or its data came from
@@ -309,8 +314,21 @@ class Vehicle(_Model):
             raise ValueError("the first component must be the nose")
         if (self.motor is None) == (self.engine is None):
             raise ValueError("give exactly one of 'motor' (prescribed thrust) or 'engine' (liquid)")
-        if not any(c.type == "fins" for c in self.components):
-            pass  # finless vehicles are allowed (unstable, but a legitimate input)
+        # finless vehicles are allowed (unstable, but a legitimate input)
+        prev: tuple[int, str, float] | None = None  # index, type, aft diameter
+        for i, c in enumerate(self.components):
+            if c.type == "fins":
+                continue
+            fore = c.fore_diameter if c.type == "transition" else c.diameter
+            if prev is not None and abs(fore - prev[2]) > _STEP_TOLERANCE * max(fore, prev[2]):
+                field = "fore_diameter" if c.type == "transition" else "diameter"
+                raise ValueError(
+                    f"components[{i}] ({c.type}).{field}: {fore:.6g} m does not continue the "
+                    f"{prev[2]:.6g} m aft diameter of components[{prev[0]}] ({prev[1]}); the "
+                    "aerodynamics model a change of diameter only as a transition: insert one "
+                    "(a short, steep one for a step)"
+                )
+            prev = (i, c.type, c.aft_diameter if c.type == "transition" else c.diameter)
         return self
 
     # ---- geometry derived from the component list ----

@@ -81,6 +81,12 @@ BAD_INPUTS = [
     ("motor file missing", ("motor.file", "nope.eng"), "motor.file", "cannot read"),
     ("motor file of unknown type", ("motor.file", "motor.txt"), "motor.file", "unknown motor file"),
     (
+        "a step in diameter between tubes",
+        ("components.1.diameter", 0.12),
+        "components[1] (body).diameter",
+        "insert one",
+    ),
+    (
         "nose not first",
         ("components.0", {"type": "body", "length": 0.5, "diameter": 0.1, "mass": 0.5}),
         "(file)",
@@ -171,3 +177,10 @@ def test_vehicle_file_round_trips_through_json(vehicle_dir):
         json.loads(v.model_dump_json(exclude={"base_dir"})), base_dir=vehicle_dir
     )
     assert again.model_dump(exclude={"base_dir"}) == v.model_dump(exclude={"base_dir"})
+
+
+def test_adjacent_diameters_within_one_percent_count_as_continuous(vehicle_dir):
+    # A tube that is a fit tolerance larger than the nose's base is accepted as it is.
+    nose_d = BASE_VEHICLE["components"][0]["diameter"]
+    v = vehicle_from_dict(_with("components.1.diameter", nose_d * 1.005), base_dir=vehicle_dir)
+    assert v.reference_diameter_m == pytest.approx(nose_d * 1.005)
