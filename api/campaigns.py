@@ -2,18 +2,19 @@
 
 from __future__ import annotations
 
-from fastapi import APIRouter, Depends, Path, Query
+from fastapi import APIRouter, Depends, HTTPException, Path, Query
 from sqlalchemy import select
 
 from api.auth import read_access, require_token
 from api.campaign_config import build_config
 from api.errors_http import not_found
 from api.progress import campaign_out
-from api.schemas import ID_MAX, CampaignCreate, CampaignOut, CampaignPage
+from api.schemas import ID_MAX, CampaignCreate, CampaignOut, CampaignPage, ErrorOut
 from api.validation import field_error, unprocessable
 from db.models import Campaign, Vehicle
 from db.session import session_scope
 from db.settings import get_settings
+from worker import controller
 from worker.dispatch import send_advance
 from worker.version import sim_core_version
 
@@ -96,16 +97,26 @@ def get_campaign(campaign_id: int = Path(ge=1, le=ID_MAX)) -> CampaignOut:
     status_code=202,
     response_model=CampaignOut,
     dependencies=[Depends(require_token)],
+    responses={
+        404: {"model": ErrorOut, "description": "no such campaign"},
+        409: {"model": ErrorOut, "description": "the campaign has already finished"},
+    },
 )
 def cancel_campaign(campaign_id: int = Path(ge=1, le=ID_MAX)) -> CampaignOut:
-    """Ask the campaign to stop (cooperative: workers check the flag between runs; queued runs
-    become ``cancelled``, finished ones stay)."""
+    """Stop a pending or running campaign now: its queued runs and those being flown become
+    ``cancelled`` in this request, finished runs stay, the status is ``cancelled`` and the counts
+    in the answer are final (a flight in the air when the request came is not counted; its
+    worker stops at its next result batch, within about a second). A campaign that has already
+    finished (completed, cancelled, failed) answers 409."""
     with session_scope(write=True) as s:
-        c = s.get(Campaign, campaign_id)
+        c = s.get(Campaign, campaign_id, with_for_update=True)
         if c is None:
             raise not_found("campaign", campaign_id)
-        if c.status in ("pending", "running"):
-            c.cancel_requested = True
-    send_advance(campaign_id)
+        if c.status not in controller.ACTIVE:
+            raise HTTPException(
+                409, f"campaign {campaign_id} has already finished ({c.status}); nothing to cancel"
+            )
+        c.cancel_requested = True
+        controller.step(s, campaign_id)  # the serialised controller step finishes it
     with session_scope() as s:
         return campaign_out(s, s.get(Campaign, campaign_id))

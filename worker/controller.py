@@ -232,10 +232,13 @@ def _finish(c: Campaign, status: str, message: str | None = None) -> None:
         c.message = message
 
 
-def _cancel_queued(session: Session, c: Campaign) -> None:
+def _cancel_unfinished(session: Session, c: Campaign) -> None:
+    """Cancel means stop: queued runs and those a worker is flying become ``cancelled`` now, so
+    the counts are final at once (a flying run's result is not written later: results land only
+    on unfinished rows, and the worker's chunk stops at its next result batch)."""
     session.execute(
         update(Run)
-        .where(Run.campaign_id == c.id, Run.status == "queued")
+        .where(Run.campaign_id == c.id, Run.status.in_(("queued", "running")))
         .values(status="cancelled", finished_at=utcnow())
     )
 
@@ -314,7 +317,7 @@ def step(session: Session, campaign_id: int) -> list[list[int]]:
     _store_counts(c, n)
     c.updated_at = utcnow()
     if c.cancel_requested:
-        _cancel_queued(session, c)
+        _cancel_unfinished(session, c)
         n = counts(session, c.id)
         _store_counts(c, n)
         if n["done"] + n["error"] and not active_learning.is_active_learning(c.config):

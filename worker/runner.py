@@ -4,8 +4,15 @@ Idempotency (DESIGN.md §4): a run row is claimed only while it is ``queued`` or
 stale heartbeat, and a result is written only while the row is still unfinished, so a chunk
 delivered twice (Redis redelivery, a sweeper re-send, a task re-run after its worker was killed)
 skips runs another delivery finished and never counts a run twice: counts are always derived from
-the one row per (campaign, index). Between runs the worker refreshes the heartbeat of the runs it
-still holds and checks the campaign's cancel flag (cancel is cooperative).
+the one row per (campaign, index).
+
+Heartbeats: a thread refreshes the heartbeat of the runs the chunk still holds every
+``heartbeat_stale_s / 4`` seconds *while* a flight is in the air (the compiled flight core releases
+the GIL), so a slow run is never mistaken for a lost one and flown twice at once; the result batches
+refresh it too. Cancel: runs of a campaign that is no longer pending/running, or was asked to
+cancel, are never claimed; the API marks a cancelled campaign's queued and running runs
+``cancelled`` at once (a result arriving later is not written, since results only land on
+unfinished rows) and the chunk stops at its next result batch, at most ``FLUSH_S`` later.
 """
 
 from __future__ import annotations
@@ -13,6 +20,7 @@ from __future__ import annotations
 import logging
 import os
 import socket
+import threading
 import time
 from collections.abc import Callable
 from datetime import timedelta
@@ -31,6 +39,7 @@ log = logging.getLogger("karman.worker")
 
 FlyFn = Callable[..., object]
 FLUSH_S = 1.0  # seconds between result batches (and heartbeats) within a chunk
+ACTIVE = ("pending", "running")
 
 
 def worker_name(hostname: str | None = None) -> str:
@@ -56,6 +65,7 @@ def claim(run_ids: list[int], worker: str) -> list[Run]:
     runnable = and_(
         Run.id.in_(run_ids),
         or_(Run.status == "queued", and_(Run.status == "running", Run.heartbeat_at < stale)),
+        may_fly(),
     )
     with session_scope(write=True) as s:
         s.execute(
@@ -86,6 +96,59 @@ def claim(run_ids: list[int], worker: str) -> list[Run]:
             return []
         rows = s.scalars(select(Run).where(Run.id.in_(ids)).order_by(Run.campaign_id, Run.index))
         return list(rows)
+
+
+def may_fly():  # noqa: ANN201
+    """Where-clause of the runs that may still be flown: those of campaigns that are pending or
+    running and not asked to cancel, and re-runs (asked for one by one, after a campaign ended,
+    and never counted in it). A cancelled campaign's runs are never claimed, re-queued or
+    re-sent."""
+    live = select(Campaign.id).where(
+        Campaign.status.in_(ACTIVE), Campaign.cancel_requested.is_(False)
+    )
+    return or_(Run.rerun_number > 0, Run.campaign_id.in_(live))
+
+
+class Heartbeat:
+    """Refreshes ``heartbeat_at`` of the runs this worker holds, from a daemon thread, every
+    ``interval`` seconds until stopped: the sweeper re-queues only runs whose worker went silent,
+    never one that is still flying a long flight."""
+
+    def __init__(self, ids: list[int], worker: str, interval: float) -> None:
+        self.ids, self.worker, self.interval = list(ids), worker, interval
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._beat, name="karman-heartbeat", daemon=True)
+
+    def __enter__(self) -> Heartbeat:
+        if self.ids:
+            self._thread.start()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self._stop.set()
+        if self._thread.is_alive():
+            self._thread.join(timeout=10)
+
+    def _beat(self) -> None:
+        while not self._stop.wait(self.interval):
+            try:
+                with session_scope(write=True) as s:
+                    s.execute(
+                        update(Run)
+                        .where(
+                            Run.id.in_(self.ids),
+                            Run.status == "running",
+                            Run.worker == self.worker,
+                        )
+                        .values(heartbeat_at=utcnow())
+                    )
+            except Exception:  # noqa: BLE001 — a missed beat is retried; the flight goes on
+                log.warning("heartbeat of %d runs failed; retrying", len(self.ids), exc_info=True)
+
+
+def heartbeat_interval() -> float:
+    """Seconds between heartbeats: a quarter of the staleness limit, so three may be missed."""
+    return max(0.05, get_settings().heartbeat_stale_s / 4.0)
 
 
 def _result_statement(keys: list[str]):  # noqa: ANN202
@@ -169,11 +232,16 @@ def fly_chunk(run_ids: list[int], worker: str, fly: FlyFn | None = None) -> set[
     """
     fly = fly or _fly_function()
     runs = claim(run_ids, worker)
+    ids = [r.id for r in runs]
+    with Heartbeat(ids, worker, heartbeat_interval()):
+        return _fly_claimed(runs, ids, worker, fly)
+
+
+def _fly_claimed(runs: list[Run], ids: list[int], worker: str, fly: FlyFn) -> set[int]:
     touched = {r.campaign_id for r in runs}
     version = sim_core_version()
     results: list[tuple[int, dict]] = []
     last_flush = time.monotonic()
-    ids = [r.id for r in runs]
     for i, run in enumerate(runs):
         try:
             values = _run_values(run, fly, version)

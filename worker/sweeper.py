@@ -11,6 +11,10 @@
   still advances (stalled campaigns).
 
 Sending a run twice is harmless: the runner skips finished and freshly-claimed runs.
+
+Runs of a campaign that is no longer pending/running or was asked to cancel are never re-queued or
+re-sent: they become ``cancelled`` here (the API already does so at cancel; this catches a run a
+worker was holding when its campaign ended), so cancel means stop.
 """
 
 from __future__ import annotations
@@ -26,8 +30,24 @@ from db.session import session_scope
 from db.settings import get_settings
 from worker import controller
 from worker.dispatch import broker_backlog, chunked, send_chunks
+from worker.runner import may_fly
 
 log = logging.getLogger("karman.sweeper")
+
+
+def cancel_orphans() -> int:
+    """Mark ``cancelled`` the unfinished runs of campaigns that may not fly any more (finished,
+    cancelled or asked to cancel); return how many."""
+    with session_scope(write=True) as s:
+        ids = s.scalars(
+            update(Run)
+            .where(Run.status.in_(("queued", "running")), ~may_fly())
+            .values(status="cancelled", finished_at=utcnow())
+            .returning(Run.id)
+        ).all()
+    if ids:
+        log.warning("cancelled %d unfinished runs of campaigns that were stopped", len(ids))
+    return len(ids)
 
 
 def requeue_stale() -> int:
@@ -37,7 +57,11 @@ def requeue_stale() -> int:
     with session_scope(write=True) as s:
         ids = s.scalars(
             update(Run)
-            .where(Run.status == "running", Run.heartbeat_at < cutoff)
+            .where(
+                Run.status == "running",
+                Run.heartbeat_at < cutoff,
+                may_fly(),
+            )
             .values(status="queued", worker=None, dispatched_at=None)
             .returning(Run.id)
         ).all()
@@ -58,7 +82,7 @@ def resend_lost(backlog: int | None) -> int:
     with session_scope(write=True) as s:
         rows = s.execute(
             update(Run)
-            .where(and_(Run.status == "queued", or_(*lost)))
+            .where(and_(Run.status == "queued", or_(*lost)), may_fly())
             .values(dispatched_at=now)
             .returning(Run.id, Run.campaign_id, Run.index)
         ).all()
@@ -82,7 +106,9 @@ def _campaign(s, campaign_id):  # noqa: ANN001, ANN202
 
 
 def sweep() -> dict[str, int]:
-    """One sweep: stale heartbeats, lost messages, then a controller step per active campaign."""
+    """One sweep: stopped campaigns' leftovers, stale heartbeats, lost messages, then a
+    controller step per active campaign."""
+    orphans = cancel_orphans()
     stale = requeue_stale()
     backlog = broker_backlog()
     resent = resend_lost(backlog)
@@ -92,7 +118,13 @@ def sweep() -> dict[str, int]:
             advanced += controller.advance(campaign_id)
         except Exception:  # noqa: BLE001 — one bad campaign must not stop the sweep
             log.exception("controller step for campaign %s failed", campaign_id)
-    return {"stale": stale, "resent": resent, "new_runs": advanced, "backlog": backlog or 0}
+    return {
+        "cancelled": orphans,
+        "stale": stale,
+        "resent": resent,
+        "new_runs": advanced,
+        "backlog": backlog or 0,
+    }
 
 
 def queued_runs(campaign_id: int) -> list[int]:
