@@ -8,13 +8,14 @@ configure_numba_cache()
 
 from .atmosphere.environment import Environment
 from .flight.result import FlightResult
-from .flight.simulate import FlightOptions, fly
+from .flight.simulate import FlightOptions, FlightOptionsError, fly
 from .vehicle import VehicleError, load_vehicle, vehicle_from_dict
 
 __version__ = "0.1.0"
 __all__ = [
     "Environment",
     "FlightOptions",
+    "FlightOptionsError",
     "FlightResult",
     "VehicleError",
     "fly",

@@ -16,7 +16,7 @@ from functools import lru_cache
 from typing import Any
 
 from .atmosphere.environment import Environment
-from .flight.simulate import FlightOptions, fly
+from .flight.simulate import FlightOptions, FlightOptionsError, fly
 from .qualify.risk import MissionCriteria, evaluate_success
 from .qualify.sampling import RunInputs, resolve_run
 from .qualify.spec import RAIL_TILT_TARGET, Dispersion, DispersionSpec, table_3_8_spec
@@ -131,10 +131,17 @@ def flight_options(
 
 
 def run_environment(
-    spec: DispersionSpec, vehicle: Vehicle, inputs: RunInputs, campaign_seed: int
+    spec: DispersionSpec,
+    vehicle: Vehicle,
+    inputs: RunInputs,
+    campaign_seed: int,
+    *,
+    confine_files: bool = False,
 ) -> Environment:
     """The run's environment: US76 without wind for the nominal run or without weather;
-    otherwise the weather model's realisation for this run (``spec.weather`` options)."""
+    otherwise the weather model's realisation for this run (``spec.weather`` options).
+    ``confine_files``: weather files only from the vehicle's folder (the service's mode,
+    ``weather_source.weather_environment``)."""
     w = spec.weather
     if w is None or inputs.weather_seed is None:
         if w and "wind_speed_mps" in w:
@@ -146,7 +153,7 @@ def run_environment(
         return Environment.standard(float(w["wind_speed_mps"]), float(w.get("wind_from_deg", 0)))
     from .atmosphere.weather_source import weather_environment
 
-    return weather_environment(w, vehicle, campaign_seed, inputs.index)
+    return weather_environment(w, vehicle, campaign_seed, inputs.index, confine_files=confine_files)
 
 
 @lru_cache(maxsize=8)
@@ -172,10 +179,17 @@ def run_flight(
     run_index: int,
     options: FlightOptions | None = None,
     inputs: RunInputs | dict | None = None,
+    *,
+    confine_files: bool = False,
 ) -> RunOutcome:
     """Fly run ``run_index`` of a campaign. Deterministic: the same arguments give the same
     outcome on any machine and worker. ``inputs`` (e.g. stored in the database) skip the
-    sampling step and re-fly exactly those values."""
+    sampling step and re-fly exactly those values.
+
+    ``confine_files`` (a worker: ``base_dir`` is the campaign's own files folder): every file
+    the run reads — motor curve, drag tables, weather — must be inside ``base_dir`` (or be a
+    shipped site), whatever the stored or dispersed vehicle and spec name; the local CLI leaves
+    it off and reads the user's own files."""
     try:
         spec_obj = spec_from(spec, vehicle_dict)
         if inputs is None:
@@ -192,16 +206,23 @@ def run_flight(
 
     try:
         dispersed = apply_inputs(vehicle_dict, run_in)
-        vehicle = vehicle_from_dict(dispersed, base_dir=base_dir)
-        env = run_environment(spec_obj, vehicle, run_in, campaign_seed)
+        vehicle = vehicle_from_dict(dispersed, base_dir=base_dir, confine_files=confine_files)
+        env = run_environment(spec_obj, vehicle, run_in, campaign_seed, confine_files=confine_files)
         result = fly(vehicle, env, flight_options(run_in, vehicle, options))
     except VehicleError as exc:
         msg = "dispersed vehicle is invalid: " + "; ".join(f"{p}: {m}" for p, m in exc.errors)
         return _failed(run_in, msg)
+    except FlightOptionsError as exc:
+        # A dispersed multiplier outside what the flight core accepts (e.g. cd_scale ≤ 0).
+        msg = "dispersed flight options are invalid: " + "; ".join(
+            f"{p}: {m}" for p, m in exc.errors
+        )
+        return _failed(run_in, msg)
     except Exception as exc:  # noqa: BLE001 — a failed flight is a recorded outcome
         return _failed(run_in, f"{type(exc).__name__}: {exc}", traceback.format_exc(limit=3))
     summary = result.summary
-    error = None if result.ok else result.status
+    # A stopped integration (work budget, step underflow, ...) is an error run naming why and when.
+    error = None if result.ok else (result.error or result.status)
     if error is None and not all(_finite(v) for v in summary.values()):
         error = "non-finite value in the flight summary"
     outcome = evaluate_success(summary, mission_criteria(vehicle), error=error)

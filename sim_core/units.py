@@ -6,6 +6,7 @@ wrong dimension (``"12 psi"`` for a length) is an error that names both.
 
 from __future__ import annotations
 
+import math
 import re
 from typing import Any
 
@@ -90,7 +91,10 @@ def to_si(value: float | int | str, dimension: str) -> float:
     """Convert ``value`` (a number in SI, or ``"<number> <unit>"``) to SI units of ``dimension``.
 
     Temperatures also accept ``degC``/``degF`` (offset units). Raises :class:`UnitError`
-    naming the value and the units accepted for that dimension.
+    naming the value and the units accepted for that dimension, and for a string whose number
+    or SI value is not finite (``"1e309 m"``, ``"1e308 mi"``): no unit string may smuggle an
+    infinity past a schema that refuses non-finite numbers. Bare numbers pass through unchanged
+    (the schema's own checks judge them).
     """
     if isinstance(value, bool):
         raise UnitError(f"expected a {dimension}, got a boolean")
@@ -103,19 +107,25 @@ def to_si(value: float | int | str, dimension: str) -> float:
         raise UnitError(f"cannot read {value!r} as a number with an optional unit")
     number, unit = float(m.group(1)), m.group(2)
     if dimension == "temperature" and unit in ("degC", "C"):
-        return number + 273.15
+        return _finite(number + 273.15, value)
     if dimension == "temperature" and unit in ("degF", "F"):
-        return (number - 32.0) * 5.0 / 9.0 + 273.15
+        return _finite((number - 32.0) * 5.0 / 9.0 + 273.15, value)
     if dimension == "temperature" and unit == "R":
-        return number * 5.0 / 9.0
+        return _finite(number * 5.0 / 9.0, value)
     table = UNITS[dimension]
     if unit in table:
-        return number * table[unit]
+        return _finite(number * table[unit], value)
     for other, other_table in UNITS.items():
         if unit in other_table and other != dimension:
             raise UnitError(f"{value!r} is a {other}, expected a {dimension}")
     accepted = ", ".join(u for u in table if u) or "no suffix"
     raise UnitError(f"unknown unit {unit!r} in {value!r}; a {dimension} accepts: {accepted}")
+
+
+def _finite(si: float, given: str) -> float:
+    if not math.isfinite(si):
+        raise UnitError(f"{given!r} is not a finite number in SI units")
+    return si
 
 
 def si_field(dimension: str) -> BeforeValidator:

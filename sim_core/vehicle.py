@@ -7,7 +7,15 @@ a unit suffix (``"12 in"``, ``"350 psi"``, ``"1500 lbf"``); bare numbers are SI.
 degrees in fields whose name ends in ``_deg``.
 
 Bad input raises :class:`VehicleError`, whose message names every offending field with its
-value (``components[3].span: must be > 0 (got -0.1)``).
+value (``components[3].span: must be > 0 (got -0.1)``). Every number must be finite (NaN and
+±Infinity are refused, also as unit strings such as ``"1e309 m"``) and within a physical range
+(:mod:`sim_core.limits`: masses up to 1e6 kg, vehicle lengths up to 1 km, pressures up to 1 GPa,
+parachute drag areas up to 1e4 m² and inflation lags up to 60 s…): out-of-range values are
+typing slips or probes, and flown they would give verdicts that mean nothing.
+
+With ``confine_files`` (the service) the files a vehicle names (motor curve, drag and RASAero
+tables) must be files inside its own folder, so a stored or dispersed vehicle cannot make a
+worker read anything else on its machine.
 """
 
 from __future__ import annotations
@@ -25,6 +33,8 @@ from pydantic import (
     model_validator,
 )
 
+from . import limits as lim
+from .files import VEHICLE_FILE_MAX_BYTES, FileReadError, confined_file, read_text_bounded
 from .propulsion.engine_file import LiquidEngine
 from .propulsion.motor import MotorFileError, ThrustCurve, read_thrust_curve
 from .units import si_field
@@ -41,17 +51,32 @@ class VehicleError(ValueError):
         super().__init__(f"{head}:\n{lines}")
 
 
-Length = Annotated[float, si_field("length")]
-PosLength = Annotated[float, si_field("length"), Field(gt=0)]
-NonNegLength = Annotated[float, si_field("length"), Field(ge=0)]
-Mass = Annotated[float, si_field("mass"), Field(ge=0)]
-PosMass = Annotated[float, si_field("mass"), Field(gt=0)]
-Area = Annotated[float, si_field("area"), Field(gt=0)]
-Inertia = Annotated[float, si_field("inertia"), Field(gt=0)]
+# Vehicle dimensions and stations are bounded by MAX_LENGTH_M; distances on the ground and
+# altitudes (landing zone, deployment altitude, apogee limit) by MAX_DISTANCE_M.
+Length = Annotated[float, si_field("length"), Field(ge=-lim.MAX_LENGTH_M, le=lim.MAX_LENGTH_M)]
+PosLength = Annotated[float, si_field("length"), Field(gt=0, le=lim.MAX_LENGTH_M)]
+NonNegLength = Annotated[float, si_field("length"), Field(ge=0, le=lim.MAX_LENGTH_M)]
+Distance = Annotated[
+    float, si_field("length"), Field(ge=-lim.MAX_DISTANCE_M, le=lim.MAX_DISTANCE_M)
+]
+PosDistance = Annotated[float, si_field("length"), Field(gt=0, le=lim.MAX_DISTANCE_M)]
+Mass = Annotated[float, si_field("mass"), Field(ge=0, le=lim.MAX_MASS_KG)]
+PosMass = Annotated[float, si_field("mass"), Field(gt=0, le=lim.MAX_MASS_KG)]
+Area = Annotated[float, si_field("area"), Field(gt=0, le=lim.MAX_AREA_M2)]
+Inertia = Annotated[float, si_field("inertia"), Field(gt=0, le=lim.MAX_INERTIA_KGM2)]
+Scale = Annotated[float, Field(gt=0, le=lim.MAX_SCALE)]
+Pressure = Annotated[float, si_field("pressure"), Field(gt=0, le=lim.MAX_PRESSURE_PA)]
+StabilityMargin = Annotated[  # calibers
+    float, Field(ge=-lim.MAX_STABILITY_CAL, le=lim.MAX_STABILITY_CAL)
+]
+Reliability = Annotated[float, Field(ge=lim.RELIABILITY_RANGE[0], le=lim.RELIABILITY_RANGE[1])]
+ConsumerRisk = Annotated[float, Field(ge=lim.CONSUMER_RISK_RANGE[0], le=lim.CONSUMER_RISK_RANGE[1])]
 
 
 class _Model(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    # allow_inf_nan=False: NaN and ±Infinity (JSON ``NaN``/``Infinity``/``1e309``) are refused in
+    # every float field, also after a unit string's conversion.
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
 
 # --- components -------------------------------------------------------------------------------
@@ -196,8 +221,8 @@ class Aerodynamics(_Model):
     cn_alpha_source: Literal["computed", "rasaero"] | None = None
     cp_source: Literal["computed", "rasaero"] | None = None
     cd_source: Literal["computed", "csv", "rasaero"] | None = None
-    cd_scale: Annotated[float, Field(gt=0)] = 1.0
-    cna_scale: Annotated[float, Field(gt=0)] = 1.0
+    cd_scale: Scale = 1.0
+    cna_scale: Scale = 1.0
     surface_roughness: NonNegLength = 20e-6
     boundary_layer: Literal["natural", "tripped"] = "natural"
     interference: Literal["pitts", "barrowman"] = "pitts"
@@ -228,13 +253,14 @@ class Aerodynamics(_Model):
 
 class Parachute(_Model):
     """Parachute with drag area ``cd_area`` (Cd·A); deploys at ``apogee`` or when descending
-    through ``altitude`` (above ground). ``lag`` is the inflation time (linear growth of Cd·A)."""
+    through ``altitude`` (above ground). ``lag`` is the inflation time (linear growth of Cd·A),
+    at most a minute: a parachute that takes longer has failed."""
 
     name: str
     cd_area: Area
     trigger: Literal["apogee", "altitude"] = "apogee"
-    altitude: PosLength | None = None
-    lag: Annotated[float, si_field("time"), Field(ge=0)] = 0.0
+    altitude: PosDistance | None = None
+    lag: Annotated[float, si_field("time"), Field(ge=0, le=lim.MAX_PARACHUTE_LAG_S)] = 0.0
 
     @model_validator(mode="after")
     def _altitude_trigger(self) -> Parachute:
@@ -264,23 +290,25 @@ class Site(_Model):
 class LandingZone(_Model):
     """Circular landing zone centred east/north of the pad [m]."""
 
-    east_m: Length = 0.0
-    north_m: Length = 0.0
-    radius_m: PosLength
+    east_m: Distance = 0.0
+    north_m: Distance = 0.0
+    radius_m: PosDistance
 
 
 class Mission(_Model):
     """Success criteria and the reliability requirement a campaign uses by default (the block
-    that ``sim_core.qualify.risk.MissionCriteria.from_mission`` reads)."""
+    that ``sim_core.qualify.risk.MissionCriteria.from_mission`` reads). The requirement's ranges
+    are :data:`~sim_core.limits.RELIABILITY_RANGE` and :data:`~sim_core.limits.CONSUMER_RISK_RANGE`
+    (also those of ``Requirement`` and the API), inclusive."""
 
-    min_apogee_m: Annotated[float, si_field("length"), Field(gt=0)] | None = None
+    min_apogee_m: PosDistance | None = None
     apogee_reference: Literal["ground", "msl"] = "msl"
-    max_q_pa: Annotated[float, si_field("pressure"), Field(gt=0)] | None = None
-    min_stability_cal: float | None = None
+    max_q_pa: Pressure | None = None
+    min_stability_cal: StabilityMargin | None = None
     landing_zone: LandingZone | None = None
     engine_fault_fails: bool = True
-    reliability: Annotated[float, Field(gt=0, lt=1)] | None = None
-    consumer_risk: Annotated[float, Field(gt=0, lt=1)] | None = None
+    reliability: Reliability | None = None
+    consumer_risk: ConsumerRisk | None = None
     requirement: Literal["thesis", "nasa"] | None = None
 
 
@@ -426,8 +454,32 @@ def _fmt_msg(err: dict) -> str:
     return msg + got_s
 
 
-def vehicle_from_dict(data: dict, base_dir: str | Path = ".", source: str | None = None) -> Vehicle:
-    """Validate a vehicle dict and read its motor file; raise :class:`VehicleError` on bad input."""
+def _file_references(vehicle: Vehicle) -> list[tuple[str, str]]:
+    """(field path, file name) of every data file the vehicle names."""
+    refs = []
+    if vehicle.motor is not None:
+        refs.append(("motor.file", vehicle.motor.file))
+    a = vehicle.aerodynamics
+    for name in ("cd_power_off", "cd_power_on", "rasaero_csv"):
+        if getattr(a, name) is not None:
+            refs.append((f"aerodynamics.{name}", getattr(a, name)))
+    return refs
+
+
+def vehicle_from_dict(
+    data: dict,
+    base_dir: str | Path = ".",
+    source: str | None = None,
+    *,
+    confine_files: bool = False,
+) -> Vehicle:
+    """Validate a vehicle dict and read its motor file; raise :class:`VehicleError` on bad input.
+
+    ``confine_files`` (the service: ``base_dir`` is the folder the vehicle's stored files were
+    written to): every file the vehicle names must be a relative path to a regular file inside
+    ``base_dir`` — absolute paths, ``..`` and links out of it are refused with the same message
+    as a missing file, which tells nothing about the machine's other files. Without it (the local
+    CLI) relative paths resolve against ``base_dir`` and absolute ones are the user's own."""
     if not isinstance(data, dict):
         raise VehicleError([("(file)", "a vehicle file must be a JSON object")], source)
     payload = {k: v for k, v in data.items() if k not in ("base_dir", "thrust_curve")}
@@ -437,6 +489,14 @@ def vehicle_from_dict(data: dict, base_dir: str | Path = ".", source: str | None
         errors = [(_fmt_loc(tuple(e["loc"]), payload), _fmt_msg(e)) for e in exc.errors()]
         raise VehicleError(errors, source) from None
     base = Path(base_dir)
+    if confine_files:
+        outside = [
+            (field, f"{name!r} is not a file uploaded with the vehicle")
+            for field, name in _file_references(vehicle)
+            if confined_file(name, base) is None
+        ]
+        if outside:
+            raise VehicleError(outside, source)
     curve = None
     if vehicle.motor is not None:
         motor_path = Path(vehicle.motor.file)
@@ -521,9 +581,9 @@ def load_vehicle(path: str | Path) -> Vehicle:
     """Load and validate a vehicle JSON file. Raises :class:`VehicleError` naming bad fields."""
     path = Path(path)
     try:
-        text = path.read_text()
-    except OSError as exc:
-        raise VehicleError([("(file)", f"cannot read {str(path)!r}: {exc.strerror}")]) from None
+        text = read_text_bounded(path, VEHICLE_FILE_MAX_BYTES, "vehicle file")
+    except FileReadError as exc:
+        raise VehicleError([("(file)", str(exc))]) from None
     try:
         data = json.loads(text)
     except json.JSONDecodeError as exc:

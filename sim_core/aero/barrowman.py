@@ -18,7 +18,7 @@ Per component (linear, small angle of attack):
   x_f + (L·A_aft − V)/(A_aft − A_fore) (Eq. 3.115 generalised to a frustum);
 - body tube: 0 (linear Barrowman carries no cylinder lift; viscous body lift is a later model);
 - trapezoidal fin set of N = 3 or 4 fins: Eq. 3.63–3.64 with the aspect ratio of the fin *pair*,
-  2s²/A_fin (REFERENCES §0: the thesis's printed S²/A_fin is an erratum),
+  2s²/A_fin (docs/references.md §0.2: the thesis's printed S²/A_fin is an erratum),
   CNα_1 = 2π·(s²/A_ref)/[1 + √(1 + (β·s²/(A_fin·cos Γ_c))²)] for one fin, CNα_T = (N/2)·CNα_1,
   at the quarter point of the mean aerodynamic chord (Eq. 3.65–3.68), times the fin–body
   interference factor (below).

@@ -24,8 +24,8 @@ supersonic afterbody correction); a long one recovers ΔC_p,root·c_r·d/2 (for 
 fin K_B(W) → r/s, within 2 % of the slender value at λ = 0.3). The switch between the two
 regimes, Eq. 3.148's βA(1+λ)(1 + 1/(βm)) > 4, is made smooth: a C¹ weight from 3 to 5.
 
-Note the thesis's Eq. 3.146 lacks the ``+ π/4`` inside the bracket (REFERENCES §0); the form
-below is the report's.
+Note the thesis's Eq. 3.146 lacks the ``+ π/4`` inside the bracket (docs/references.md §0.4);
+the form below is the report's.
 """
 
 from __future__ import annotations
@@ -65,7 +65,7 @@ def _as_output(x: NDArray[np.float64], scalar: bool) -> float | NDArray[np.float
 def k_wing_body(lam: ArrayLike) -> float | NDArray[np.float64]:
     """K_W(B)(λ): lift of the fins in the presence of the body over the fins alone [-].
 
-    Slender-body theory (NACA Report 1307; REFERENCES §1):
+    Slender-body theory (NACA Report 1307; docs/references.md §1.5):
     K_W(B) = (2/π)·{(1+λ⁴)[½·atan(½(1/λ−λ)) + π/4] − λ²[(1/λ−λ) + 2·atan λ]}/(1−λ)².
     λ = r/(r+s) in [0, 1); λ = 0 gives 1 exactly.
     """

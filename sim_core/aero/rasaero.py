@@ -1,6 +1,7 @@
 """RASAero II "Aero Plots" CSV export: read (and write, for round trips and tests).
 
-The export has one row per Mach number × angle of attack, with the header (REFERENCES §1)
+The export has one row per Mach number × angle of attack, with the header
+(docs/references.md §1.6)
 
 ``Mach,Alpha,CD,CD Power-Off,CD Power-On,CA Power-Off,CA Power-On,CL,CN,CN Potential,
 CN Viscous,CNalpha (0 to 4 deg) (per rad),CP,CP (0 to 4 deg),Reynolds Number``
@@ -77,11 +78,12 @@ class RasaeroTable:
 def read_export(path: str | Path) -> tuple[list[str], dict[str, int], list[list[str]]]:
     """(header, column index by :func:`column_key`, data rows) of an Aero Plots CSV, blank rows
     dropped; ``ValueError`` when it cannot be read or holds no data row."""
+    from .. import files  # regular files of bounded size only
+
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8-sig")
-    except OSError as exc:
-        raise ValueError(f"cannot read RASAero table {str(path)!r}: {exc.strerror}") from exc
+    text = files.read_text_bounded(
+        path, files.TABLE_FILE_MAX_BYTES, "RASAero table", encoding="utf-8-sig"
+    )
     rows = [r for r in csv.reader(text.splitlines()) if r and "".join(r).strip()]
     if len(rows) < 2:
         raise ValueError(f"{path.name}: a RASAero table needs a header and at least one row")

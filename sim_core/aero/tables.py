@@ -50,12 +50,12 @@ def mach_grid() -> np.ndarray:
 
 
 def read_cd_csv(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
-    """Read a ``Mach,Cd`` CSV (an optional header row); returns (mach, cd) sorted by Mach."""
+    """Read a ``Mach,Cd`` CSV (an optional header row); returns (mach, cd) sorted by Mach.
+    Regular files of at most ``TABLE_FILE_MAX_BYTES`` only (``sim_core.files``)."""
+    from .. import files
+
     path = Path(path)
-    try:
-        text = path.read_text()
-    except OSError as exc:
-        raise ValueError(f"cannot read drag table {str(path)!r}: {exc.strerror}") from exc
+    text = files.read_text_bounded(path, files.TABLE_FILE_MAX_BYTES, "drag table")
     ms: list[float] = []
     cds: list[float] = []
     for n, row in enumerate(csv.reader(text.splitlines()), start=1):
@@ -100,6 +100,8 @@ def _geometry_key(vehicle: Vehicle) -> str:
     import hashlib
     import json
 
+    from ..files import TABLE_FILE_MAX_BYTES, read_bytes_bounded
+
     aero = vehicle.aerodynamics.model_dump(exclude={"cd_scale", "cna_scale"})
     blob = {
         "components": [c.model_dump(exclude={"mass", "cg", "name"}) for c in vehicle.components],
@@ -109,7 +111,7 @@ def _geometry_key(vehicle: Vehicle) -> str:
     for name in ("cd_power_off", "cd_power_on", "rasaero_csv"):
         f = getattr(vehicle.aerodynamics, name)
         if f:
-            h.update(Path(vehicle.base_dir, f).read_bytes())
+            h.update(read_bytes_bounded(Path(vehicle.base_dir, f), TABLE_FILE_MAX_BYTES, name))
     return h.hexdigest()
 
 

@@ -31,7 +31,8 @@ hour of launch (clamped outside the table); with ``depth_m`` the factor applies 
 and tapers linearly to 1 at ``depth_m`` above it (the diurnal cycle of the boundary layer), without
 it the whole profile is scaled. σ profiles are not hour-dependent.
 
-Bad files raise :class:`ClimatologyError` naming the file and the field.
+Bad files raise :class:`ClimatologyError` naming the file and the field. Files are read through
+:func:`sim_core.files.read_text_bounded` (regular files of at most ``CLIMATOLOGY_MAX_BYTES``).
 """
 
 from __future__ import annotations
@@ -44,6 +45,8 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from .. import files
 
 SITES_DIR = Path(__file__).with_name("sites")
 
@@ -334,7 +337,10 @@ def available_sites() -> list[str]:
 
 
 def load_climatology(path_or_name: str | Path) -> Climatology:
-    """Load a climatology JSON file, or a shipped one by name (``"spaceport_america_december"``)."""
+    """Load a climatology JSON file, or a shipped one by name (``"spaceport_america_december"``).
+
+    This reads the path it is given (the local CLI's mode); the service resolves a user's name
+    with :func:`sim_core.atmosphere.weather_source.weather_source` and ``confine_to`` first."""
     p = Path(path_or_name)
     if not p.exists() and p.suffix == "" and (SITES_DIR / f"{p.name}.json").exists():
         p = SITES_DIR / f"{p.name}.json"
@@ -344,7 +350,11 @@ def load_climatology(path_or_name: str | Path) -> Climatology:
             f"(shipped: {', '.join(available_sites())})"
         )
     try:
-        data = json.loads(p.read_text())
+        data = json.loads(files.read_text_bounded(p, files.CLIMATOLOGY_MAX_BYTES, "climatology"))
+    except files.FileReadError as exc:
+        raise ClimatologyError(str(exc)) from None
     except json.JSONDecodeError as exc:
         raise ClimatologyError(f"{p.name}: not valid JSON ({exc})") from None
+    except RecursionError:
+        raise ClimatologyError(f"{p.name}: not valid JSON (nested too deeply)") from None
     return climatology_from_dict(data, where=p.name)

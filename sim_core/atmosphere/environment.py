@@ -1,4 +1,4 @@
-"""The flight environment: atmosphere + wind + optional perturbation profiles (DESIGN.md §2).
+"""The flight environment: atmosphere + wind + optional perturbations (docs/architecture.md §3.1).
 
 ``Environment.table()`` tabulates everything the right-hand side needs once per flight on a
 fixed altitude grid (metres above mean sea level), so the compiled step loop only interpolates:

@@ -4,7 +4,7 @@ The thesis (Rose 2021, §3.1.5.2) generated Monte Carlo atmospheres with Earth-G
 database of those profiles to the simulation; a :class:`ProfileDatabase` is that database and
 :func:`~sim_core.atmosphere.stochastic.environment_for_run` draws one realisation per run from it.
 
-GRAM Suite CSV (columns matched by name, unknown columns ignored; REFERENCES.md §2):
+GRAM Suite CSV (columns matched by name, unknown columns ignored; docs/references.md §2.4):
 
 * ``Height_km`` (required; geometric height, taken as metres above mean sea level ×1000).
 * Density (required): ``PerturbedDensity_kgm3``, or ``Density_kgm3`` with
@@ -33,17 +33,22 @@ counted from ``start_time`` (given on import; GRAM's CSV does not carry the cale
 the window's start when no ``start_time`` is given. A draw takes a uniform time in the window, finds
 the realisations nearest to it (within 1 s of the nearest) and picks one of them uniformly. Without
 times or without a window the realisation is drawn uniformly from the whole database.
+
+Files are read once each through :func:`sim_core.files.read_text_bounded` (regular files of at
+most ``PROFILE_FILE_MAX_BYTES``): a device or a huge file is a :class:`GramFormatError`.
 """
 
 from __future__ import annotations
 
 import csv
+import io
 from dataclasses import dataclass
 from datetime import datetime, timedelta
 from pathlib import Path
 
 import numpy as np
 
+from .. import files
 from .climatology import LaunchWindow
 from .environment import Environment, Perturbation
 from .us1976 import R_STAR, us1976
@@ -135,9 +140,35 @@ class ProfileDatabase:
         )
 
 
-def _read_table(path: Path) -> tuple[list[str], dict[str, list[str]]]:
-    with path.open(newline="") as fh:
-        rows = [r for r in csv.reader(fh) if r and any(c.strip() for c in r)]
+def _text(path: Path) -> str:
+    """The file's text, bounded (module docstring)."""
+    try:
+        return files.read_text_bounded(path, files.PROFILE_FILE_MAX_BYTES, "profile file")
+    except files.FileReadError as exc:
+        raise GramFormatError(str(exc)) from None
+
+
+def _rows(path: Path, text: str) -> list[list[str]]:
+    try:
+        reader = csv.reader(io.StringIO(text, newline=""))
+        return [r for r in reader if r and any(c.strip() for c in r)]
+    except csv.Error as exc:  # e.g. a field over the csv module's size limit
+        raise GramFormatError(f"{path.name}: not a readable CSV file ({exc})") from None
+
+
+def _header(path: Path, text: str) -> list[str]:
+    """The first non-blank row (the column names), without parsing the rest."""
+    try:
+        for r in csv.reader(io.StringIO(text, newline="")):
+            if r and any(c.strip() for c in r):
+                return [c.strip() for c in r]
+    except csv.Error as exc:
+        raise GramFormatError(f"{path.name}: not a readable CSV file ({exc})") from None
+    return []
+
+
+def _read_table(path: Path, text: str | None = None) -> tuple[list[str], dict[str, list[str]]]:
+    rows = _rows(path, _text(path) if text is None else text)
     if not rows:
         raise GramFormatError(f"{path.name}: empty file")
     header = [c.strip() for c in rows[0]]
@@ -222,10 +253,11 @@ def _build(
     return out
 
 
-def read_gram_csv(path: str | Path) -> list[Realisation]:
-    """Realisations of a GRAM Suite / Earth-GRAM CSV file (layout in the module docstring)."""
+def read_gram_csv(path: str | Path, text: str | None = None) -> list[Realisation]:
+    """Realisations of a GRAM Suite / Earth-GRAM CSV file (layout in the module docstring);
+    ``text``: the file's content when it was read already."""
     p = Path(path)
-    header, cols = _read_table(p)
+    header, cols = _read_table(p, text)
     w = p.name
     missing = []
     if "Height_km" not in cols:
@@ -260,10 +292,11 @@ def read_gram_csv(path: str | Path) -> list[Realisation]:
     return _build(p, cols, h, east, north, up, rho, temp, pres, time, lat, lon, "Run")
 
 
-def read_profile_csv(path: str | Path) -> list[Realisation]:
-    """Realisations of a simple ``altitude_m,wind_east_mps,wind_north_mps[,...]`` CSV."""
+def read_profile_csv(path: str | Path, text: str | None = None) -> list[Realisation]:
+    """Realisations of a simple ``altitude_m,wind_east_mps,wind_north_mps[,...]`` CSV;
+    ``text``: the file's content when it was read already."""
     p = Path(path)
-    header, cols = _read_table(p)
+    header, cols = _read_table(p, text)
     w = p.name
     missing = [c for c in ("altitude_m", "wind_east_mps", "wind_north_mps") if c not in cols]
     if missing:
@@ -296,12 +329,12 @@ def load_profile_database(
         p = Path(path)
         if not p.exists():
             raise GramFormatError(f"{path}: no such file")
-        with p.open(newline="") as fh:
-            header = [c.strip() for c in next(csv.reader(fh), [])]
+        text = _text(p)  # read once: the header picks the format, the reader parses it
+        header = _header(p, text)
         if "Height_km" in header:
-            reals += read_gram_csv(p)
+            reals += read_gram_csv(p, text)
         elif "altitude_m" in header:
-            reals += read_profile_csv(p)
+            reals += read_profile_csv(p, text)
         else:
             raise GramFormatError(
                 f"{p.name}: neither a GRAM CSV (no Height_km column) nor a profile CSV "

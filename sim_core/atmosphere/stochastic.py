@@ -1,8 +1,8 @@
 """GRAM-style stochastic weather: a mean climatology plus seeded random perturbation profiles.
 
 Model (after the Earth-GRAM perturbation model, Justus & Leslie, NASA/TM-2008-215581 §2.3 and
-Leslie & Justus, NASA/TM-2011-216467, as summarised in REFERENCES.md §2). For each of the four
-quantities v ∈ {east wind, north wind, density, temperature} and altitude z [m MSL]::
+Leslie & Justus, NASA/TM-2011-216467, as summarised in docs/references.md §2.3). For each of the
+four quantities v ∈ {east wind, north wind, density, temperature} and altitude z [m MSL]::
 
     x_v(z) = mean_v(z) + σ_v(z) · ( √f(z) · W_v(z) + √(1 − f(z)) · S_v(z) )
 
@@ -57,8 +57,8 @@ AMPLITUDE_MEAN_SQUARE = (AMPLITUDE_RANGE[1] ** 3 - AMPLITUDE_RANGE[0] ** 3) / (
     3.0 * (AMPLITUDE_RANGE[1] - AMPLITUDE_RANGE[0])
 )  # E[a²] for a ~ U[0.48, 1.44] = 0.9984
 WAVELENGTH_CAP_KM = 200.0
-# Earth-GRAM small-scale vertical correlation lengths (REFERENCES.md §2): altitude km -> L_z km.
-# The first node is "the surface"; it is moved to the site's ground elevation.
+# Earth-GRAM small-scale vertical correlation lengths (docs/references.md §2.3): altitude km ->
+# L_z km. The first node is "the surface"; it is moved to the site's ground elevation.
 GRAM_LENGTH_NODES_KM = ((0.0, 0.27), (10.0, 4.5), (20.0, 0.57), (50.0, 3.2), (120.0, 8.0))
 FACTOR_FLOOR = 0.05
 VARIABLES = ("east", "north", "density", "temperature")

@@ -10,11 +10,22 @@ run's atmosphere with :func:`~.stochastic.environment_for_run` (sub-stream
     {"profiles": ["gram_run.csv", ...],                # GRAM Suite CSV(s) or simple profile CSVs
      "start_time": "2021-12-01T08:00"}                 # optional, anchors their ElapsedTime_s
     "window": {"start": "2021-12-01T08:00", "end": "2021-12-01T16:00"}   # optional, with either
+    {"wind_speed_mps": 5, "wind_from_deg": 270}        # a constant wind instead (no weather model;
+                                                       # sim_core.montecarlo.run_environment)
 
 ``{}`` uses the shipped site within 100 km of the vehicle's launch site (Spaceport America for the
-reference vehicles) and that file's daytime window. Relative paths are tried against the vehicle
-file's folder first, then the working directory. Loaded files are cached (keyed by path and
-modification time), so a worker reads a large GRAM database once, not once per run.
+reference vehicles) and that file's daytime window. :func:`check_weather_options` checks the
+options' shape (keys, types, times, ranges) without reading a file; the spec does so when it is
+read, so a bad option is refused when a campaign is created.
+
+Files. Without confinement (the local CLI) relative paths are tried against the vehicle file's
+folder first, then the working directory, and absolute paths are the user's own. With
+``confine_to`` (the service: the campaign's own files folder) a site is a shipped name or a file
+inside that folder, and profiles are files inside it; absolute paths, ``..``, symbolic links out
+of the folder and anything else are refused with one message (:class:`WeatherOptionError`) that
+does not tell whether such a path exists on the server. Every file is read bounded in size
+(:mod:`sim_core.files`). Loaded files are cached (keyed by path and modification time), so a
+worker reads a large GRAM database once, not once per run.
 """
 
 from __future__ import annotations
@@ -23,14 +34,29 @@ import math
 from datetime import datetime
 from functools import lru_cache
 from pathlib import Path
+from typing import Any
 
+from ..files import confined_file
+from ..limits import MAX_WIND_SPEED_MPS
 from .climatology import SITES_DIR, Climatology, LaunchWindow, available_sites, load_climatology
 from .environment import Environment
 from .gram import ProfileDatabase, load_profile_database
 from .stochastic import environment_for_run
 
 WEATHER_OPTIONS = ("site", "profiles", "start_time", "window")
+CONSTANT_WIND_OPTIONS = ("wind_speed_mps", "wind_from_deg")
 NEAREST_SITE_KM = 100.0
+MAX_PROFILE_FILES = 100  # files of one profile database
+MAX_NAME_CHARS = 1000  # a site or profile file name
+
+
+class WeatherOptionError(ValueError):
+    """Invalid weather options; ``option`` is the key concerned (``"site"``, ``"profiles"``,
+    ``"window"``…; None for the options as a whole), so that the service can name the field."""
+
+    def __init__(self, option: str | None, message: str):
+        super().__init__(message)
+        self.option = option
 
 
 @lru_cache(maxsize=32)
@@ -64,11 +90,32 @@ def nearest_site(
     return best
 
 
-def _resolve(p: str, base_dir: str | Path | None) -> Path:
-    path = Path(p)
-    if not path.is_absolute() and base_dir is not None and (Path(base_dir) / path).exists():
-        return Path(base_dir) / path
-    return path
+# --------------------------------------------------------------------------- shape checks
+def _name(value: Any, option: str) -> str:
+    if not isinstance(value, str) or not value or len(value) > MAX_NAME_CHARS:
+        raise WeatherOptionError(
+            option, f"weather.{option}: must be a file or site name of 1 to {MAX_NAME_CHARS} chars"
+        )
+    return value
+
+
+def _profile_names(options: dict) -> list[str]:
+    raw = options["profiles"]
+    names = [raw] if isinstance(raw, str) else raw
+    if not isinstance(names, list) or not 1 <= len(names) <= MAX_PROFILE_FILES:
+        raise WeatherOptionError(
+            "profiles", f"weather.profiles: a file name or a list of 1 to {MAX_PROFILE_FILES}"
+        )
+    return [_name(n, "profiles") for n in names]
+
+
+def _time(value: Any, option: str) -> datetime:
+    try:
+        return datetime.fromisoformat(value)
+    except (TypeError, ValueError):
+        raise WeatherOptionError(
+            option, f"weather.{option}: must be an ISO 8601 time such as 2021-12-01T08:00"
+        ) from None
 
 
 def _window(options: dict) -> LaunchWindow | None:
@@ -76,8 +123,130 @@ def _window(options: dict) -> LaunchWindow | None:
     if win is None:
         return None
     if not isinstance(win, dict) or set(win) != {"start", "end"}:
-        raise ValueError('weather options: window must be {"start": ISO 8601, "end": ISO 8601}')
-    return LaunchWindow.parse(str(win["start"]), str(win["end"]))
+        raise WeatherOptionError(
+            "window", 'weather options: window must be {"start": ISO 8601, "end": ISO 8601}'
+        )
+    start, end = _time(win["start"], "window"), _time(win["end"], "window")
+    try:
+        return LaunchWindow(start, end)
+    except ValueError as exc:
+        raise WeatherOptionError("window", f"weather.window: {exc}") from None
+
+
+def _wind_number(options: dict, key: str, low: float, high: float) -> None:
+    v = options[key]
+    ok = isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
+    if not ok or not low <= v <= high:
+        raise WeatherOptionError(
+            key, f"weather.{key}: must be a finite number in [{low:g}, {high:g}] (got {v!r})"
+        )
+
+
+def check_weather_options(options: Any) -> None:
+    """Refuse weather options that no weather source could use, without reading a file.
+
+    Checked: the options are an object with known keys only; a constant wind
+    (``wind_speed_mps`` in [0, MAX_WIND_SPEED_MPS] m/s, optional ``wind_from_deg`` in
+    [-360, 360]°) stands alone; ``site`` and ``profiles`` are alternatives, each one name (or a
+    list of up to MAX_PROFILE_FILES names) as a string; ``start_time`` (profiles only) and
+    ``window`` are ISO 8601 times, the window's end not before its start, naive or aware alike.
+    Raises :class:`WeatherOptionError` naming the option."""
+    if not isinstance(options, dict):
+        raise WeatherOptionError(None, "weather options: must be an object or null")
+    known = WEATHER_OPTIONS + CONSTANT_WIND_OPTIONS
+    unknown = sorted(str(k) for k in set(options) - set(known))
+    if unknown:
+        raise WeatherOptionError(
+            unknown[0],
+            f"weather options: unknown key(s) {', '.join(unknown)} (known: {', '.join(known)})",
+        )
+    if any(k in options for k in CONSTANT_WIND_OPTIONS):
+        if "wind_speed_mps" not in options:
+            raise WeatherOptionError(
+                "wind_speed_mps", "weather.wind_speed_mps: required for a constant wind"
+            )
+        mixed = [k for k in WEATHER_OPTIONS if k in options]
+        if mixed:
+            raise WeatherOptionError(
+                mixed[0],
+                "weather options: a constant wind (wind_speed_mps, wind_from_deg) takes no "
+                f"{', '.join(mixed)}",
+            )
+        _wind_number(options, "wind_speed_mps", 0.0, MAX_WIND_SPEED_MPS)
+        if "wind_from_deg" in options:
+            _wind_number(options, "wind_from_deg", -360.0, 360.0)
+        return
+    if "site" in options and "profiles" in options:
+        raise WeatherOptionError("profiles", "weather options: give site or profiles, not both")
+    if options.get("site") is not None:
+        _name(options["site"], "site")
+    if "profiles" in options:
+        _profile_names(options)
+    window = _window(options)
+    if options.get("start_time") is not None:
+        if "profiles" not in options:
+            raise WeatherOptionError(
+                "start_time", "weather.start_time: anchors the times of profiles; give profiles"
+            )
+        start = _time(options["start_time"], "start_time")
+        if window is not None and (start.tzinfo is None) != (window.start.tzinfo is None):
+            raise WeatherOptionError(
+                "start_time", "weather.start_time: naive or aware like the window's times"
+            )
+
+
+# --------------------------------------------------------------------------- files
+def _resolve(p: str, base_dir: str | Path | None) -> Path:
+    path = Path(p)
+    if not path.is_absolute() and base_dir is not None and (Path(base_dir) / path).exists():
+        return Path(base_dir) / path
+    return path
+
+
+def _site_path(name: str, base_dir: str | Path | None, confine_to: str | Path | None) -> Path:
+    shipped = available_sites()
+    if confine_to is not None:
+        # An uploaded file first (as a relative path against the vehicle folder is, unconfined),
+        # then a shipped name; every other name gets the same answer, existing or not.
+        path = confined_file(name, confine_to)
+        if path is None and name in shipped:
+            path = SITES_DIR / f"{name}.json"
+        if path is None:
+            raise WeatherOptionError(
+                "site",
+                f"weather.site: {name!r} is not a shipped site (shipped: {', '.join(shipped)}) "
+                "nor a file uploaded with the vehicle",
+            )
+        return path
+    path = _resolve(name, base_dir)
+    if not path.exists() and name in shipped:
+        path = SITES_DIR / f"{name}.json"
+    if not path.exists():
+        load_climatology(name)  # raises the not-found error, naming shipped sites
+    return path
+
+
+def _profile_paths(
+    names: list[str], base_dir: str | Path | None, confine_to: str | Path | None
+) -> list[Path]:
+    if confine_to is not None:
+        out = []
+        for name in names:
+            path = confined_file(name, confine_to)
+            if path is None:
+                raise WeatherOptionError(
+                    "profiles",
+                    f"weather.profiles: {name!r} is not a file uploaded with the vehicle",
+                )
+            out.append(path)
+        return out
+    paths = [_resolve(n, base_dir) for n in names]
+    missing = [str(p) for p in paths if not p.exists()]
+    if missing:
+        raise WeatherOptionError(
+            "profiles", f"weather options: profiles file(s) not found: {', '.join(missing)}"
+        )
+    return paths
 
 
 def weather_source(
@@ -85,48 +254,81 @@ def weather_source(
     base_dir: str | Path | None = None,
     latitude_deg: float | None = None,
     longitude_deg: float | None = None,
+    *,
+    confine_to: str | Path | None = None,
+    cache: bool = True,
 ) -> tuple[Climatology | ProfileDatabase, LaunchWindow | None]:
-    """(source, window) from weather ``options`` (module docstring); errors name the option."""
-    unknown = sorted(set(options) - set(WEATHER_OPTIONS))
-    if unknown:
-        raise ValueError(
-            f"weather options: unknown key(s) {', '.join(unknown)} "
-            f"(known: {', '.join(WEATHER_OPTIONS)})"
+    """(source, window) from weather ``options`` (module docstring); errors name the option.
+
+    ``confine_to``: the folder of the campaign's own files — only shipped sites and files inside
+    it are read (module docstring); None reads what the options name, relative to ``base_dir``.
+    ``cache=False`` loads without keeping the result (a one-off check)."""
+    check_weather_options(options)
+    if any(k in options for k in CONSTANT_WIND_OPTIONS):
+        raise WeatherOptionError(
+            "wind_speed_mps",
+            "weather options: a constant wind is no weather source (Environment.standard)",
         )
     window = _window(options)
     if "profiles" in options:
-        raw = options["profiles"]
-        paths = [raw] if isinstance(raw, str | Path) else list(raw)
-        res = tuple(str(_resolve(str(p), base_dir)) for p in paths)
-        missing = [p for p in res if not Path(p).exists()]
-        if missing:
-            raise ValueError(f"weather options: profiles file(s) not found: {', '.join(missing)}")
-        mtimes = tuple(Path(p).stat().st_mtime for p in res)
-        return _database(res, mtimes, options.get("start_time")), window
+        paths = _profile_paths(_profile_names(options), base_dir, confine_to)
+        start = options.get("start_time")
+        if not cache:
+            start_time = None if start is None else datetime.fromisoformat(start)
+            return load_profile_database(*paths, start_time=start_time), window
+        mtimes = tuple(p.stat().st_mtime for p in paths)
+        return _database(tuple(str(p) for p in paths), mtimes, start), window
     name = options.get("site")
     if name is None and latitude_deg is not None and longitude_deg is not None:
         name = nearest_site(latitude_deg, longitude_deg)
     if name is None:
-        raise ValueError(
+        raise WeatherOptionError(
+            "site",
             "weather options: give a 'site' climatology or 'profiles'; no shipped site lies within "
-            f"{NEAREST_SITE_KM:g} km of the launch site (shipped: {', '.join(available_sites())})"
+            f"{NEAREST_SITE_KM:g} km of the launch site (shipped: {', '.join(available_sites())})",
         )
-    path = _resolve(str(name), base_dir)
-    if not path.exists() and (SITES_DIR / f"{name}.json").exists():
-        path = SITES_DIR / f"{name}.json"
-    if not path.exists():
-        return load_climatology(name), window  # raises the not-found error, naming shipped sites
+    path = _site_path(name, base_dir, confine_to)
+    if not cache:
+        return load_climatology(path), window
     return _climatology(str(path.resolve()), path.stat().st_mtime), window
 
 
-def weather_environment(options: dict, vehicle, campaign_seed: int, run_index: int) -> Environment:
+def check_weather_files(
+    options: dict,
+    folder: str | Path,
+    latitude_deg: float | None = None,
+    longitude_deg: float | None = None,
+) -> None:
+    """Load the weather source ``options`` name, confined to ``folder`` (the campaign's files),
+    without caching it: what the service checks when a campaign is created, so that a name
+    outside the campaign's files or a file that does not parse is refused then, not in every run.
+    Raises :class:`WeatherOptionError` naming the option (file errors as the option they came
+    from)."""
+    try:
+        weather_source(options, None, latitude_deg, longitude_deg, confine_to=folder, cache=False)
+    except WeatherOptionError:
+        raise
+    except (ValueError, OSError) as exc:  # the content of an uploaded file
+        option = "profiles" if "profiles" in options else "site"
+        raise WeatherOptionError(option, f"weather.{option}: {exc}") from None
+
+
+def weather_environment(
+    options: dict, vehicle, campaign_seed: int, run_index: int, *, confine_files: bool = False
+) -> Environment:
     """Environment of dispersed run ``run_index`` of campaign ``campaign_seed`` for ``vehicle``
-    (its ``base_dir`` resolves relative paths, its ``site`` picks the default climatology)."""
+    (its ``base_dir`` resolves relative paths, its ``site`` picks the default climatology).
+    ``confine_files`` (a worker): read only shipped sites and files inside ``base_dir``, the
+    campaign's own files folder."""
     site = getattr(vehicle, "site", None)
+    base_dir = getattr(vehicle, "base_dir", None)
+    if confine_files and base_dir is None:
+        raise ValueError("weather_environment: confine_files needs the vehicle's base_dir")
     source, window = weather_source(
         options,
-        getattr(vehicle, "base_dir", None),
+        base_dir,
         getattr(site, "latitude_deg", None),
         getattr(site, "longitude_deg", None),
+        confine_to=base_dir if confine_files else None,
     )
     return environment_for_run(source, campaign_seed, run_index, window)

@@ -11,6 +11,12 @@ functions over an accepted step, then located inside it by the Illinois variant 
 on the step length, each trial being a fresh RKF step from the step's start; the located time is
 accurate to ``P_EVENT_TOL``. Known-time events (burnout, thrust-curve breakpoints) are hit exactly
 by clipping the step.
+
+Every flight ends in bounded work whatever numbers it is handed: a step the error control wants
+shorter than ``P_HMIN`` — rejected, or accepted (a step limit ``P_HMAX`` of 0 or below ``P_HMIN``,
+a start step below it, steps shrinking while still accepted) — ends it as a step-size underflow,
+and the work budget (``P_MAX_STEPS`` attempted steps, ``P_MAX_RHS`` right-hand-side evaluations)
+ends one that still makes no progress (a NaN time limit, a step limit of 0 with ``P_HMIN`` 0).
 """
 
 from __future__ import annotations
@@ -25,11 +31,14 @@ from .layout import (
     COAST,
     E_BURNOUT,
     E_IMPACT,
+    ERR_BUDGET,
     ERR_NONFINITE,
     ERR_RAIL,
     ERR_STEP,
     ERR_TIMEOUT,
     LANDED,
+    MAX_RHS_LIMIT,
+    MAX_STEPS_LIMIT,
     N_AUX,
     N_EVENTS,
     OK,
@@ -41,6 +50,8 @@ from .layout import (
     P_EVENT_TOL,
     P_HMAX,
     P_HMIN,
+    P_MAX_RHS,
+    P_MAX_STEPS,
     P_RTOL,
     P_TBURN,
     P_TMAX,
@@ -152,14 +163,18 @@ def _record(n, stride, counter, t, y, phase, rec_t, rec_y, rec_ph, force):
     return n + 1, stride, counter
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def fly_compiled(y0, model, tbreak, ph, rec_t, rec_y, rec_ph, ev_t, ev_y):
     """Integrate a whole flight from the pad to impact (or failure).
 
     Returns (status, n_records, n_steps, n_rejected, n_rhs). Event times go to ``ev_t`` (−1 if
     the event did not happen) with the state at each event in ``ev_y``; ``ph`` (size PH_SIZE)
     receives the final phase state (parachute deploy times, apogee time). ``model`` is the tuple
-    (par, aero, cd, mtab, atm, chutes, eng, lines, tanks, cea) of simulate.Prepared.model.
+    (par, aero, cd, mtab, atm, chutes, eng, lines, tanks, cea) of simulate.Prepared.model. The
+    last record is the state where the integration stopped (impact or failure).
+
+    Releases the GIL (``nogil``): the flight touches no Python object, so a worker's heartbeat
+    thread keeps running while it flies.
     """
     par = model[0]
     chutes = model[5]
@@ -185,6 +200,17 @@ def fly_compiled(y0, model, tbreak, ph, rec_t, rec_y, rec_ph, ev_t, ev_y):
     hmin = par[P_HMIN]
     tburn = par[P_TBURN]
     tmax = par[P_TMAX]
+    # A budget that is not a finite positive number (NaN, 0 from a hand-built par) gets the hard
+    # ceiling, so the loop ends even then.
+    max_steps = par[P_MAX_STEPS]
+    if not (0.0 < max_steps <= MAX_STEPS_LIMIT):
+        max_steps = float(MAX_STEPS_LIMIT)
+    max_rhs = par[P_MAX_RHS]
+    if not (0.0 < max_rhs <= MAX_RHS_LIMIT):
+        max_rhs = float(MAX_RHS_LIMIT)
+    # True while the step is short only because the last one was clipped to a thrust-curve
+    # breakpoint (by as little as 1e-12 s) and is growing back: not an underflow.
+    after_break = False
     n_steps = 0
     n_rej = 0
     n_rhs = 0
@@ -193,8 +219,16 @@ def fly_compiled(y0, model, tbreak, ph, rec_t, rec_y, rec_ph, ev_t, ev_y):
     nb = tbreak.size
     ib = 0
     status = OK
+    if not (hmax > 0.0) or hmax < hmin:
+        # No step can be long enough: the flight could never leave t = 0.
+        status = ERR_STEP
     event_values(t, y, phase, ph, par, chutes, g_old, active)
-    while True:
+    while status == OK:
+        # Checked before every right-hand-side call that would pass it (here and in the event
+        # location), so neither count ever exceeds its budget.
+        if n_steps + n_rej >= max_steps or n_rhs + 6 > max_rhs:
+            status = ERR_BUDGET
+            break
         if t >= tmax:
             status = ERR_TIMEOUT
             break
@@ -221,6 +255,11 @@ def fly_compiled(y0, model, tbreak, ph, rec_t, rec_y, rec_ph, ev_t, ev_y):
                 status = ERR_STEP if math.isfinite(err) else ERR_NONFINITE
                 break
             continue
+        if h < hmin and not (hit_break or after_break):
+            # Accepted but shorter than the minimum: the flight would creep (or, at h = 0, stand
+            # still) instead of failing. The step is not taken; t stays where it stopped.
+            status = ERR_STEP
+            break
         # Accepted: look for events inside the step.
         event_values(t + h, ynew, phase, ph, par, chutes, g_new, active)
         first = -1
@@ -237,8 +276,15 @@ def fly_compiled(y0, model, tbreak, ph, rec_t, rec_y, rec_ph, ev_t, ev_y):
             glo, ghi = g_old[first], g_new[first]
             side = 0
             tol = par[P_EVENT_TOL]
+            # The final step to the event needs 6 evaluations, each trial 6 more.
+            if n_rhs + 6 > max_rhs:
+                status = ERR_BUDGET
+                break
             for _it in range(100):
                 if hi - lo <= tol:
+                    break
+                if n_rhs + 12 > max_rhs:
+                    status = ERR_BUDGET
                     break
                 tau = (lo * ghi - hi * glo) / (ghi - glo)
                 if not (lo < tau < hi):
@@ -257,6 +303,8 @@ def fly_compiled(y0, model, tbreak, ph, rec_t, rec_y, rec_ph, ev_t, ev_y):
                     if side == -1:
                         ghi *= 0.5
                     side = -1
+            if status != OK:
+                break  # the budget ran out inside the event location: the step is not taken
             rkf45_step(t, y, hi, phase, ph, model, k, ytmp, yev, aux, work)
             n_rhs += 6
             t = t + hi
@@ -273,6 +321,7 @@ def fly_compiled(y0, model, tbreak, ph, rec_t, rec_y, rec_ph, ev_t, ev_y):
                 break
             event_values(t, y, phase, ph, par, chutes, g_old, active)
             h = max(hi, 1e-3)
+            after_break = False
             continue
         t = tbreak[ib] if hit_break else t + h
         for i in range(n):
@@ -298,6 +347,7 @@ def fly_compiled(y0, model, tbreak, ph, rec_t, rec_y, rec_ph, ev_t, ev_y):
         event_values(t, y, phase, ph, par, chutes, g_old, active)
         fac = 5.0 if err == 0.0 else min(5.0, 0.9 * err**-0.2)
         h *= max(fac, 0.2)
+        after_break = (hit_break or after_break) and h < hmin
     if status == OK and ev_t[E_IMPACT] < 0.0:
         status = ERR_TIMEOUT
     # The last state is always kept.

@@ -70,10 +70,12 @@ PHASE_NAMES = ("rail", "powered", "coast", "drogue", "main", "landed")
     P_ATOL_ENGINE,  # absolute tolerance of the engine states (kg, K)
     P_CF,  # body cross-flow lift C_N,cf / sin²α on A_ref at M·sin α = 0 (aero/crossflow.py)
     P_XCF,  # where it acts [m aft of the nose tip]
-) = range(47)
+    P_MAX_STEPS,  # work budget: attempted (accepted + rejected) steps per flight
+    P_MAX_RHS,  # work budget: right-hand-side evaluations per flight
+) = range(49)
 # Then the cross-flow coefficient's ratio to its M·sin α = 0 value on aero/crossflow.py's uniform
 # grid of the cross-flow Mach number M·sin α (step CF_MACH_STEP, N_CF_MACH points, held past it).
-P_CF_RATIO = 47
+P_CF_RATIO = P_MAX_RHS + 1
 N_CF_MACH = N_CROSSFLOW_MACH
 CF_MACH_STEP = CROSSFLOW_MACH_STEP
 N_PAR = P_CF_RATIO + N_CF_MACH
@@ -124,11 +126,20 @@ EVENT_NAMES = ("rail_exit", "burnout", "apogee", "drogue_deploy", "main_deploy",
 N_EVENTS = 6
 
 # --- integrator status ------------------------------------------------------------------------
-OK, ERR_STEP, ERR_NONFINITE, ERR_TIMEOUT, ERR_RAIL = range(5)
+OK, ERR_STEP, ERR_NONFINITE, ERR_TIMEOUT, ERR_RAIL, ERR_BUDGET = range(6)
 STATUS_NAMES = (
     "ok",
     "step size underflow",
     "non-finite state",
     "time limit",
     "never left the rail",
+    "work budget exhausted",
 )
+
+# --- work budget ------------------------------------------------------------------------------
+# Hard ceilings of P_MAX_STEPS / P_MAX_RHS: the compiled loop falls back to them when handed a
+# budget that is not a finite positive number, and FlightOptions never derives or accepts more.
+# 2e7 steps are ~60 s of a thrust-curve flight and ~200 s of a liquid one (3 and 10 µs per step
+# measured), inside the worker's 900 s task limit.
+MAX_STEPS_LIMIT = 20_000_000
+MAX_RHS_LIMIT = 7 * MAX_STEPS_LIMIT + 20_000

@@ -1,4 +1,4 @@
-"""FlightResult: event times, the public summary (DESIGN.md §2) and decimated time series."""
+"""FlightResult: event times, the public summary (docs/architecture.md §3.1), decimated series."""
 
 from __future__ import annotations
 
@@ -36,14 +36,16 @@ SUMMARY_KEYS = (
 class FlightResult:
     """One flight. ``events`` maps event name → time [s] (absent if it did not happen);
     ``summary`` is the public dict; ``series`` maps a column name → array over the recorded
-    (decimated) steps; ``status`` is "ok" or the reason the integration stopped; ``stats``
-    counts integrator work."""
+    (decimated) steps; ``status`` is "ok" or the reason the integration stopped; ``error`` is
+    None for "ok", else that reason with where it stopped (e.g. "step size underflow at
+    t = 12.345 s"); ``stats`` counts integrator work."""
 
     status: str
     events: dict[str, float]
     summary: dict
     series: dict[str, np.ndarray] = field(repr=False)
     stats: dict[str, int] = field(default_factory=dict)
+    error: str | None = None
 
     @property
     def ok(self) -> bool:

@@ -8,6 +8,7 @@ then the recorded states are turned into the summary and time series.
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -29,15 +30,71 @@ LIQUID_PAD_LIMIT_S = 600.0
 # Placeholder engine arrays for thrust-curve motors (the liquid branch never reads them).
 _NO_ENGINE = (np.zeros(32), np.zeros((2, 6)), np.zeros((2, 2, 5)), np.ones((4, 2, 2)))
 
+# Derived work budget (FlightOptions.work_budget). Nominal need measured with `python -m sim_core
+# fly`-equivalent flights, as attempted (accepted + rejected) steps / right-hand-side evaluations:
+#                    default options         no parachutes           tolerances ×1e-3
+#   hpr-example      483 / 3 060 (196 s)     636 / 3 972 (55 s)      1 571 / 9 594
+#   osu-karman       989 / 6 126 (798 s)     2 613 / 15 828 (374 s)  2 952 / 17 922
+# The default 7200 s limit gives 747 200 steps and 5 250 400 evaluations: > 250× the most any of
+# these needed, and a few seconds of work (3 µs per step for a motor, 10 µs for the liquid engine)
+# for a flight that never ends. The 2·max_time_s/max_step_s term keeps a flight that really runs
+# at a small step limit (the integration tests' 0.02 s) within budget.
+BUDGET_BASE_STEPS = 20_000
+BUDGET_STEPS_PER_S = 100.0
+BUDGET_RHS_PER_STEP = 7  # 6 per RKF45 attempt, the rest for event location
+BUDGET_BASE_RHS = 20_000
+
+# Bounds of FlightOptions' fields (inclusive unless said otherwise).
+RTOL_RANGE = (1e-12, 0.1)
+MAX_STEP_LIMIT_S = 60.0
+MAX_TIME_LIMIT_S = 1e5  # ~28 h
+SCALE_LIMIT = 100.0  # cd_scale, cna_scale in (0, 100]
+SHIFT_LIMIT_M = 100.0
+DESCENT_CDA_LIMIT_M2 = 1e4
+MAX_POINTS_RANGE = (10, 100_000)
+GRAVITY_MODELS = ("inverse_square", "constant")
+
+
+class FlightOptionsError(ValueError):
+    """Invalid flight options. ``errors`` lists ``(field, message)`` pairs."""
+
+    def __init__(self, errors: list[tuple[str, str]]):
+        self.errors = errors
+        lines = "\n".join(f"  {name}: {msg}" for name, msg in errors)
+        super().__init__(f"invalid flight options:\n{lines}")
+
+
+def _is_number(v) -> bool:
+    t = type(v)  # the exact-type test first: the ABC check is ~10× slower
+    return t is float or t is int or (t is not bool and isinstance(v, numbers.Real))
+
+
+def _is_int(v) -> bool:
+    t = type(v)
+    return t is int or (t is not bool and isinstance(v, numbers.Integral))
+
+
+def _finite(v) -> bool:
+    # Integers are finite (and compare exactly with the float bounds even beyond float range).
+    return type(v) is int or isinstance(v, numbers.Integral) or math.isfinite(v)
+
+
+def _shown(v) -> str:
+    """repr of a refused value, shortened (a 400-digit JSON integer stays readable)."""
+    r = repr(v)
+    return r if len(r) <= 40 else r[:37] + "..."
+
 
 @dataclass(frozen=True)
 class FlightOptions:
-    """Integration and model options.
+    """Integration and model options, checked when built (``FlightOptionsError``).
 
     Tolerances: relative ``rtol`` and absolute per state group (position m, velocity m/s,
     quaternion, body rates rad/s). ``earth_rotation`` adds Coriolis and the change of the
     centrifugal term; ``gravity`` is "inverse_square" (Eq. 3.37) or "constant". Multipliers and
-    shifts are the Monte Carlo model dispersions (CP/CG shifts in metres, + aft).
+    shifts are the Monte Carlo model dispersions (CP/CG shifts in metres, + aft). ``max_steps``
+    (attempted RKF45 steps) and ``max_rhs_evals`` (right-hand-side evaluations) are the flight's
+    work budget; None derives them from ``max_time_s`` (see :meth:`work_budget`).
     """
 
     rtol: float = 1e-7
@@ -61,6 +118,34 @@ class FlightOptions:
     descent_cda_m2: float = 0.0
     max_points: int = 2000
     parachutes: tuple[str, ...] | None = None  # names to use; None = all in the file
+    max_steps: int | None = None
+    max_rhs_evals: int | None = None
+
+    def __post_init__(self) -> None:
+        errors = _option_errors(self)
+        if errors:
+            raise FlightOptionsError(errors)
+        if isinstance(self.parachutes, list):
+            object.__setattr__(self, "parachutes", tuple(self.parachutes))
+
+    def work_budget(self) -> tuple[int, int]:
+        """(attempted steps, right-hand-side evaluations) one flight may use before it ends as
+        "work budget exhausted": ``max_steps`` / ``max_rhs_evals`` when given, else
+        20 000 + 100 per second of ``max_time_s`` + 2·max_time_s/max_step_s steps and
+        7 evaluations per step + 20 000, within layout's hard ceilings."""
+        if self.max_steps is not None:
+            steps = int(self.max_steps)
+        else:
+            t = self.max_time_s
+            steps = BUDGET_BASE_STEPS + math.ceil(
+                BUDGET_STEPS_PER_S * t + 2.0 * t / self.max_step_s
+            )
+            steps = min(steps, L.MAX_STEPS_LIMIT)
+        if self.max_rhs_evals is not None:
+            rhs = int(self.max_rhs_evals)
+        else:
+            rhs = min(BUDGET_RHS_PER_STEP * steps + BUDGET_BASE_RHS, L.MAX_RHS_LIMIT)
+        return steps, rhs
 
     def scaled_tolerance(self, factor: float) -> FlightOptions:
         """The same options with every tolerance multiplied by ``factor``."""
@@ -74,6 +159,65 @@ class FlightOptions:
             atol_att=self.atol_att * factor,
             atol_rate=self.atol_rate * factor,
         )
+
+
+def _option_errors(o: FlightOptions) -> list[tuple[str, str]]:
+    """Every (field, message) FlightOptions refuses; plain comparisons (runs once per flight)."""
+    errors: list[tuple[str, str]] = []
+
+    def number(name: str, lo: float, hi: float | None = None, lo_open: bool = True) -> bool:
+        """Check lo < v (lo ≤ v when not ``lo_open``) and v ≤ hi; True when the value is good."""
+        v = getattr(o, name)
+        if not _is_number(v):
+            msg = f"must be a number (got {_shown(v)})"
+        elif not _finite(v):
+            msg = f"must be finite (got {_shown(v)})"
+        elif ((lo < v) if lo_open else (lo <= v)) and (hi is None or v <= hi):
+            return True
+        elif hi is None or (lo_open and lo == 0.0 and v <= 0.0):
+            msg = f"must be {'>' if lo_open else '>='} {lo:g} (got {_shown(v)})"
+        else:
+            msg = f"must be in {'(' if lo_open else '['}{lo:g}, {hi:g}] (got {_shown(v)})"
+        errors.append((name, msg))
+        return False
+
+    number("rtol", RTOL_RANGE[0], RTOL_RANGE[1], lo_open=False)
+    for name in ("atol_pos", "atol_vel", "atol_att", "atol_rate", "atol_engine", "event_tol_s"):
+        number(name, 0.0)
+    hmax_ok = number("max_step_s", 0.0, MAX_STEP_LIMIT_S)
+    if number("min_step_s", 0.0) and hmax_ok and not o.min_step_s < o.max_step_s:
+        errors.append(
+            ("min_step_s", f"must be < max_step_s = {o.max_step_s!r} (got {o.min_step_s!r})")
+        )
+    number("max_time_s", 0.0, MAX_TIME_LIMIT_S)
+    number("cd_scale", 0.0, SCALE_LIMIT)
+    number("cna_scale", 0.0, SCALE_LIMIT)
+    number("cp_shift_m", -SHIFT_LIMIT_M, SHIFT_LIMIT_M, lo_open=False)
+    number("cg_shift_m", -SHIFT_LIMIT_M, SHIFT_LIMIT_M, lo_open=False)
+    number("rail_elevation_offset_deg", -90.0, 90.0, lo_open=False)
+    number("rail_heading_offset_deg", -360.0, 360.0, lo_open=False)
+    number("descent_cda_m2", 0.0, DESCENT_CDA_LIMIT_M2, lo_open=False)
+    lo, hi = MAX_POINTS_RANGE
+    if not _is_int(o.max_points) or not lo <= o.max_points <= hi:
+        errors.append(
+            ("max_points", f"must be an integer in [{lo}, {hi}] (got {_shown(o.max_points)})")
+        )
+    for name, hi in (("max_steps", L.MAX_STEPS_LIMIT), ("max_rhs_evals", L.MAX_RHS_LIMIT)):
+        v = getattr(o, name)
+        if v is not None and (not _is_int(v) or not 1 <= v <= hi):
+            errors.append((name, f"must be null or an integer in [1, {hi}] (got {_shown(v)})"))
+    if o.gravity not in GRAVITY_MODELS:
+        errors.append(
+            ("gravity", f"must be 'inverse_square' or 'constant' (got {_shown(o.gravity)})")
+        )
+    p = o.parachutes
+    if p is not None and not (isinstance(p, tuple | list) and all(isinstance(n, str) for n in p)):
+        errors.append(
+            ("parachutes", f"must be null or a list of parachute names (got {_shown(p)})")
+        )
+    if not isinstance(o.earth_rotation, bool | np.bool_):
+        errors.append(("earth_rotation", f"must be true or false (got {_shown(o.earth_rotation)})"))
+    return errors
 
 
 @dataclass(frozen=True)
@@ -259,6 +403,7 @@ def prepare(
     par[L.P_HMIN] = opt.min_step_s
     par[L.P_EVENT_TOL] = opt.event_tol_s
     par[L.P_DESCENT_CDA] = opt.descent_cda_m2
+    par[L.P_MAX_STEPS], par[L.P_MAX_RHS] = opt.work_budget()
 
     chutes_used = [
         c for c in vehicle.parachutes if opt.parachutes is None or c.name in opt.parachutes

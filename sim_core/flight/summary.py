@@ -27,6 +27,25 @@ def _euler(q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return pitch, heading, roll
 
 
+def stop_message(raw: dict) -> str | None:
+    """None for a flight that landed; else why the integration stopped, with the time [s] of the
+    last state for the numerical failures (the integrator's last record is where it stopped)."""
+    code = raw["status"]
+    name = L.STATUS_NAMES[code]
+    if code == L.OK:
+        return None
+    t_stop = float(raw["rec_t"][-1]) if len(raw["rec_t"]) else 0.0
+    if code in (L.ERR_STEP, L.ERR_NONFINITE):
+        return f"{name} at t = {t_stop:.3f} s"
+    if code == L.ERR_BUDGET:
+        attempted = raw["steps"] + raw["rejected"]
+        return (
+            f"{name} at t = {t_stop:.3f} s after {attempted} steps "
+            f"({raw['rejected']} rejected, {raw['rhs_evals']} right-hand-side evaluations)"
+        )
+    return name
+
+
 def build_result(vehicle, prep, raw, max_points: int) -> FlightResult:
     """Assemble the FlightResult (series decimated to ``max_points``)."""
     from .simulate import diagnose
@@ -73,9 +92,10 @@ def build_result(vehicle, prep, raw, max_points: int) -> FlightResult:
     ev_t, ev_y = raw["ev_t"], raw["ev_y"]
     events = {L.EVENT_NAMES[e]: float(ev_t[e]) for e in range(L.N_EVENTS) if ev_t[e] >= 0}
     status = L.STATUS_NAMES[raw["status"]]
+    error = stop_message(raw)
     warnings: list[str] = []
-    if status != "ok":
-        warnings.append(f"integration stopped: {status}")
+    if error is not None:
+        warnings.append(f"integration stopped: {error}")
 
     def alt_at(e: int) -> float | None:
         if ev_t[e] < 0:
@@ -149,4 +169,5 @@ def build_result(vehicle, prep, raw, max_points: int) -> FlightResult:
         summary=summary,
         series=decimate(series, keep, max_points),
         stats=stats,
+        error=error,
     )

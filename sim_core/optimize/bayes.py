@@ -3,10 +3,10 @@
 Each call builds a fresh :class:`bayes_opt.BayesianOptimization` over the unit cube of the free
 variables, registers every finished evaluation (target = −objective, since the package
 maximises; failures carry :func:`~.problem.failure_value`) and asks it ``n`` times for the
-maximum of expected improvement (Eq. 3.180). Nothing persists between calls (REFERENCES.md §4:
-rebuilding avoids stale dummies of failed runs and the package's constrained/categorical
-limits); the package's random state is seeded from (seed, len(history), len(pending)), so the
-same history and seed give the same proposals.
+maximum of expected improvement (Eq. 3.180). Nothing persists between calls
+(docs/references.md §4.1: rebuilding avoids stale dummies of failed runs and the package's
+constrained/categorical limits); the package's random state is seeded from (seed,
+len(history), len(pending)), so the same history and seed give the same proposals.
 
 Designs in flight (``pending``) and those already chosen for this batch are told to the model
 before the next suggestion, so a batch never repeats itself:
@@ -14,7 +14,7 @@ before the next suggestion, so a batch never repeats itself:
 * ``liar="kriging"`` (default, *kriging believer*): each is registered at the model's own
   predicted mean, which leaves the mean unchanged and removes the variance there;
 * ``liar="mean" | "min" | "max"``: the package's ``ConstantLiar`` dummies at that statistic of
-  the observed targets (REFERENCES.md §4).
+  the observed targets (docs/references.md §4.1).
 
 In both cases the GP hyperparameters are fitted once, to the real evaluations only, and then
 frozen: refitting them with invented observations (a "mean" dummy next to the real optimum)

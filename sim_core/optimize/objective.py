@@ -6,9 +6,10 @@ Objective (Eq. 3.162 with the square-penalty constraints Eq. 3.169–3.172)::
             + w_ar·max(0, AR − AR_max)²
 
 with the apogee in km, masses in kg and the aspect ratio L/OD dimensionless. Two errata of the
-thesis are corrected (REFERENCES.md §0): the margin term penalises *missing* margin (the thesis
-prints max(0, m_margin − m_target)²), and the maximum structures mass behind the margin is
-m_p·(1 − ζ)/ζ (Eq. 3.166 prints (ζ − 1)·m_p; that bookkeeping lives in the scaling model).
+thesis are corrected (docs/references.md §0.6, §0.5): the margin term penalises *missing* margin
+(the thesis prints max(0, m_margin − m_target)²), and the maximum structures mass behind the
+margin is m_p·(1 − ζ)/ζ (Eq. 3.166 prints (ζ − 1)·m_p; that bookkeeping lives in the scaling
+model).
 
 Weights: the thesis prints none, i.e. unit weights on km², kg² and AR², so 1 km of missing apogee
 costs as much as 1 kg of propellant. Those are the defaults here; the optimum of a soft square

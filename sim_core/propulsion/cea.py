@@ -1,9 +1,9 @@
 """Chamber thermochemistry tables from NASA CEA (through rocketcea), cached on disk.
 
 The combustion chamber state depends only on the propellant pair, the chamber pressure and the
-mixture ratio, not on the nozzle (DESIGN §3), so one table per propellant pair over
-chamber pressure × mixture ratio serves every run and every dispersed nozzle. The nozzle is then
-computed with the isentropic relations (``nozzle.py``, thesis Eq. 3.41–3.47).
+mixture ratio, not on the nozzle (docs/architecture.md §3.1), so one table per propellant pair
+over chamber pressure × mixture ratio serves every run and every dispersed nozzle. The nozzle is
+then computed with the isentropic relations (``nozzle.py``, thesis Eq. 3.41–3.47).
 
 What is tabulated (all at the chamber station of CEA's infinite-area-combustor rocket problem,
 equilibrium composition):

@@ -5,6 +5,8 @@ propellant tank meters the gas into that tank's ullage; each propellant flows th
 (pipe, bends, valves, injector) into the chamber; a conical nozzle expands the gas. Stations are
 metres aft of the nose tip (unit suffixes accepted, SI inside). Field names follow the paths the
 Table 3.8 dispersions use (``engine.regulator.pressure``, ``engine.oxidizer.tank_pressure``, …).
+Every number is finite and within a physical range (:mod:`sim_core.limits`; pressures up to 1 GPa,
+lengths up to 1 km, temperatures up to 10 000 K…), as in the rest of the vehicle file.
 """
 
 from __future__ import annotations
@@ -13,16 +15,21 @@ from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
+from .. import limits as lim
 from ..units import si_field
 
-PosLength = Annotated[float, si_field("length"), Field(gt=0)]
-NonNegLength = Annotated[float, si_field("length"), Field(ge=0)]
-Pressure = Annotated[float, si_field("pressure"), Field(gt=0)]
-Mass = Annotated[float, si_field("mass"), Field(ge=0)]
-Volume = Annotated[float, si_field("volume"), Field(gt=0)]
-Density = Annotated[float, si_field("density"), Field(gt=0)]
-Temperature = Annotated[float, si_field("temperature"), Field(gt=0)]
-Time = Annotated[float, si_field("time"), Field(ge=0)]
+PosLength = Annotated[float, si_field("length"), Field(gt=0, le=lim.MAX_LENGTH_M)]
+NonNegLength = Annotated[float, si_field("length"), Field(ge=0, le=lim.MAX_LENGTH_M)]
+Pressure = Annotated[float, si_field("pressure"), Field(gt=0, le=lim.MAX_PRESSURE_PA)]
+Mass = Annotated[float, si_field("mass"), Field(ge=0, le=lim.MAX_MASS_KG)]
+Volume = Annotated[float, si_field("volume"), Field(gt=0, le=lim.MAX_VOLUME_M3)]
+Density = Annotated[float, si_field("density"), Field(gt=0, le=lim.MAX_DENSITY_KGM3)]
+Temperature = Annotated[float, si_field("temperature"), Field(gt=0, le=lim.MAX_TEMPERATURE_K)]
+Time = Annotated[float, si_field("time"), Field(ge=0, le=lim.MAX_TIME_S)]
+Area = Annotated[float, si_field("area"), Field(gt=0, le=lim.MAX_AREA_M2)]
+MassFlow = Annotated[float, si_field("mass_flow"), Field(gt=0, le=lim.MAX_MASS_FLOW_KGS)]
+# Loss coefficients and valve flow coefficients: dimensionless, large but finite.
+Coefficient = Annotated[float, Field(ge=0, le=1e4)]
 
 # Pressurant gases: specific gas constant R [J/(kg·K)] and ratio of specific heats γ.
 GASES: dict[str, tuple[float, float]] = {
@@ -33,7 +40,8 @@ GASES: dict[str, tuple[float, float]] = {
 
 
 class _Model(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    # NaN and ±Infinity are refused in every float field (as in sim_core.vehicle).
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
 
 class Line(_Model):
@@ -43,13 +51,13 @@ class Line(_Model):
     pipe_diameter: PosLength
     pipe_length: NonNegLength = 1.0
     roughness: NonNegLength = 1.5e-6
-    bends: Annotated[int, Field(ge=0)] = 0
-    k_bend: Annotated[float, Field(ge=0)] = 0.3
-    k_fittings: Annotated[float, Field(ge=0)] = 0.0
-    valve_cv: list[Annotated[float, Field(gt=0)]] = []
-    injector_cda: Annotated[float, si_field("area"), Field(gt=0)] | None = None
+    bends: Annotated[int, Field(ge=0, le=1000)] = 0
+    k_bend: Coefficient = 0.3
+    k_fittings: Coefficient = 0.0
+    valve_cv: list[Annotated[float, Field(gt=0, le=1e4)]] = Field(default=[], max_length=100)
+    injector_cda: Area | None = None
     injector_dp_ref: Pressure | None = None
-    injector_mdot_ref: Annotated[float, si_field("mass_flow"), Field(gt=0)] | None = None
+    injector_mdot_ref: MassFlow | None = None
     injector_rho_ref: Density | None = None
 
     @model_validator(mode="after")
@@ -83,7 +91,7 @@ class Propellant(_Model):
     ``fill_fraction`` of the tank volume is liquid at ignition (5 % ullage by default)."""
 
     density: Density
-    viscosity: Annotated[float, Field(gt=0)] = 1e-3  # Pa·s
+    viscosity: Annotated[float, Field(gt=0, le=1e3)] = 1e-3  # Pa·s (honey ~10)
     tank: Tank
     fill_fraction: Annotated[float, Field(gt=0, lt=1)] = 0.95
     tank_pressure: Pressure

@@ -3,6 +3,9 @@
 The thrust curve is piecewise linear between the file's points, starting from (0, 0). Propellant
 mass drains in proportion to the impulse delivered (the usual assumption for solid motors and
 what RASP-based tools do): m_p(t) = m_p0 · (1 − I(t)/I_total).
+
+Files are read through :func:`sim_core.files.read_text_bounded` (regular files of at most
+``MOTOR_FILE_MAX_BYTES``): a device or a huge file is an error, not a worker reading forever.
 """
 
 from __future__ import annotations
@@ -12,6 +15,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+
+from .. import files
 
 
 class MotorFileError(ValueError):
@@ -56,6 +61,14 @@ class ThrustCurve:
         return seg[i] + f0 * dt + 0.5 * slope * dt * dt
 
 
+def _read(path: Path) -> str:
+    """The file's text, bounded (module docstring); MotorFileError when it cannot be read."""
+    try:
+        return files.read_text_bounded(path, files.MOTOR_FILE_MAX_BYTES, "motor file")
+    except files.FileReadError as exc:
+        raise MotorFileError(str(exc)) from None
+
+
 def _finish(times: list[float], thrusts: list[float], where: str, **header) -> ThrustCurve:
     if len(times) < 2:
         raise MotorFileError(
@@ -87,10 +100,7 @@ def read_eng(path: str | Path) -> ThrustCurve:
     ``name diameter_mm length_mm delays propellant_kg total_kg manufacturer`` and
     ``time thrust`` pairs in seconds and newtons."""
     path = Path(path)
-    try:
-        lines = path.read_text().splitlines()
-    except OSError as exc:
-        raise MotorFileError(f"cannot read motor file {str(path)!r}: {exc.strerror}") from exc
+    lines = _read(path).splitlines()
     header = None
     times: list[float] = []
     thrusts: list[float] = []
@@ -132,10 +142,7 @@ def read_eng(path: str | Path) -> ThrustCurve:
 def read_thrust_csv(path: str | Path) -> ThrustCurve:
     """Read a ``time,thrust`` CSV (seconds, newtons); a non-numeric first row is a header."""
     path = Path(path)
-    try:
-        text = path.read_text()
-    except OSError as exc:
-        raise MotorFileError(f"cannot read motor file {str(path)!r}: {exc.strerror}") from exc
+    text = _read(path)
     times: list[float] = []
     thrusts: list[float] = []
     for n, row in enumerate(csv.reader(text.splitlines()), start=1):

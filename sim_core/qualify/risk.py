@@ -21,22 +21,39 @@ The mission block of a vehicle file (plain dict; every key optional)::
 
 Without a block the criteria are the thesis's: apogee at or above the Kármán line (100 km above mean
 sea level), no engine fault; the requirement is 95 % reliability with at most 10 % consumer risk.
+
+Every limit is a finite number in a physical range (an apogee limit of Infinity fails every run,
+one of 1e-320 reliability qualifies anything): the requirement's reliability lies in
+:data:`RELIABILITY_RANGE` and its consumer risk in :data:`CONSUMER_RISK_RANGE` (inclusive; the
+vehicle schema's mission block and the service's request model use the same constants), the apogee
+limit in (0, 1e7] m, max q in (0, 1e9] Pa, the stability margin in [-100, 100] calibers, the
+landing zone's centre within ±1e7 m and its radius in (0, 1e7] m (:mod:`sim_core.limits`).
 """
 
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import asdict, dataclass
 from typing import Any
 
 from scipy import special, stats
 
-from sim_core.qualify.units import parse_quantity
+from sim_core.limits import (
+    CONSUMER_RISK_RANGE,
+    MAX_DISTANCE_M,
+    MAX_PRESSURE_PA,
+    MAX_STABILITY_CAL,
+    RELIABILITY_RANGE,
+)
+from sim_core.qualify.units import UnitError, parse_quantity
 
 __all__ = [
+    "CONSUMER_RISK_RANGE",
     "FAILURE_REASONS",
     "KARMAN_LINE_M",
     "OTHER_MISSION_KEYS",
+    "RELIABILITY_RANGE",
     "LandingZone",
     "MissionCriteria",
     "Outcome",
@@ -55,6 +72,17 @@ FAILURE_REASONS = ("apogee_short", "unstable", "over_q", "outside_zone", "engine
 _REQUIREMENT_KEYS = {"reliability", "consumer_risk", "requirement"}
 #: Mission-block keys that are not success criteria (ignored here, accepted by the strict parser).
 OTHER_MISSION_KEYS: tuple[str, ...] = ("name", "description")
+
+
+def _in_range(where: str, value: Any, low: float, high: float, open_low: bool = False) -> None:
+    """Refuse ``value`` unless it is a finite number in [low, high] (``open_low``: (low, high])."""
+    ok = isinstance(value, numbers.Real) and not isinstance(value, bool)
+    ok = ok and math.isfinite(value)
+    if ok:
+        ok = (low < value if open_low else low <= value) and value <= high
+    if not ok:
+        span = f"{'(' if open_low else '['}{low:g}, {high:g}]"
+        raise ValueError(f"{where}: must be a finite number in {span} (got {value!r})")
 
 
 # --------------------------------------------------------------------------- binomial statistics
@@ -141,8 +169,12 @@ class Requirement:
     consumer_risk: float = 0.10
 
     def __post_init__(self) -> None:
-        if not 0 < self.reliability < 1 or not 0 < self.consumer_risk < 1:
-            raise ValueError("reliability and consumer_risk must lie in (0, 1)")
+        # Outside these ranges a "demonstration" is meaningless (reliability 1e-320 qualifies
+        # anything) or needs more runs than any campaign flies.
+        _in_range("requirement.reliability", self.reliability, *RELIABILITY_RANGE)
+        _in_range("requirement.consumer_risk", self.consumer_risk, *CONSUMER_RISK_RANGE)
+        object.__setattr__(self, "reliability", float(self.reliability))
+        object.__setattr__(self, "consumer_risk", float(self.consumer_risk))
 
     @property
     def p_design(self) -> float:
@@ -162,8 +194,8 @@ class Requirement:
         if mission.get("requirement") not in (None, "nasa", "thesis"):
             raise ValueError(f"mission.requirement: unknown {mission['requirement']!r}")
         return cls(
-            reliability=float(mission.get("reliability", base.reliability)),
-            consumer_risk=float(mission.get("consumer_risk", base.consumer_risk)),
+            reliability=mission.get("reliability", base.reliability),
+            consumer_risk=mission.get("consumer_risk", base.consumer_risk),
         )
 
     def to_dict(self) -> dict[str, float]:
@@ -264,6 +296,22 @@ class MissionCriteria:
     def __post_init__(self) -> None:
         if self.apogee_reference not in ("msl", "ground"):
             raise ValueError("mission.apogee_reference must be 'msl' or 'ground'")
+        if self.min_apogee_m is not None:
+            _in_range("mission.min_apogee_m", self.min_apogee_m, 0.0, MAX_DISTANCE_M, True)
+        if self.max_q_pa is not None:
+            _in_range("mission.max_q_pa", self.max_q_pa, 0.0, MAX_PRESSURE_PA, True)
+        if self.min_stability_cal is not None:
+            _in_range(
+                "mission.min_stability_cal",
+                self.min_stability_cal,
+                -MAX_STABILITY_CAL,
+                MAX_STABILITY_CAL,
+            )
+        z = self.landing_zone
+        if z is not None:
+            _in_range("mission.landing_zone.east_m", z.east_m, -MAX_DISTANCE_M, MAX_DISTANCE_M)
+            _in_range("mission.landing_zone.north_m", z.north_m, -MAX_DISTANCE_M, MAX_DISTANCE_M)
+            _in_range("mission.landing_zone.radius_m", z.radius_m, 0.0, MAX_DISTANCE_M, True)
 
     @classmethod
     def from_mission(cls, mission: dict[str, Any] | None, strict: bool = True) -> MissionCriteria:
@@ -282,7 +330,10 @@ class MissionCriteria:
             if key not in mission:
                 return getattr(cls, key)
             value = mission[key]
-            return None if value is None else parse_quantity(value)[0]
+            try:
+                return None if value is None else parse_quantity(value)[0]
+            except UnitError as exc:
+                raise ValueError(f"mission.{key}: {exc}") from None
 
         zone = mission.get("landing_zone")
         if zone is not None:
@@ -292,6 +343,8 @@ class MissionCriteria:
                 )
             except (KeyError, TypeError) as exc:
                 raise ValueError("mission.landing_zone needs east_m, north_m, radius_m") from exc
+            except UnitError as exc:
+                raise ValueError(f"mission.landing_zone: {exc}") from None
         return cls(
             min_apogee_m=quantity("min_apogee_m"),
             apogee_reference=mission.get("apogee_reference", "msl"),

@@ -1,6 +1,6 @@
 """Seeded sampling of dispersed runs and application of their inputs to a vehicle dict.
 
-Seeds (DESIGN.md §4): run ``i`` of a campaign uses
+Seeds (docs/architecture.md §4.4): run ``i`` of a campaign uses
 ``SeedSequence(campaign_seed, spawn_key=(i,))``. Its child 0, ``spawn_key=(i, 0)``, draws the run's
 point in the unit hypercube (method ``"random"``); its child 1, ``spawn_key=(i, 1)``, gives the
 63-bit ``weather_seed`` handed to the weather model.

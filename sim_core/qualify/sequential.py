@@ -1,7 +1,7 @@
 """Sequential qualification: Wald's SPRT for the failure probability, with exact and simulated OC.
 
 Looking at a Monte Carlo campaign after every wave and stopping at the first fixed-sample pass
-inflates the real consumer risk (REFERENCES.md §3). Wald's sequential probability ratio test
+inflates the real consumer risk (docs/references.md §3.2). Wald's sequential probability ratio test
 (Wald 1945, *Ann. Math. Statist.* 16:117–186) is built for repeated looks. Hypotheses on the failure
 probability p: H0 p = p_good (acceptable design), H1 p = p_design (the largest acceptable failure
 rate, 1 − reliability); (p_good, p_design) is the indifference region. After n runs with k failures

@@ -35,10 +35,19 @@ ones:
 
 Targets are vehicle-file paths (see :mod:`sim_core.qualify.paths`) or the model multipliers of
 :data:`MULTIPLIERS`, which the flight core reads from ``RunInputs.multipliers``.
+
+Every entry is checked when it is built: numbers finite (NaN and ±Infinity would make every run
+NaN, and a verdict of such runs means nothing), ``sigma`` > 0 (and a relative one at most 100 %),
+``low`` < ``high``, category probabilities in [0, 1] summing to at most 1, names, targets and
+category labels strings of at most :data:`MAX_NAME_CHARS` characters, unknown keys refused. The
+weather options are checked too (``sim_core.atmosphere.weather_source.check_weather_options``), so
+a spec that no run could fly is refused when a campaign is created, not in each of its runs.
 """
 
 from __future__ import annotations
 
+import math
+import numbers
 from dataclasses import dataclass, field, fields
 from typing import Any
 
@@ -103,8 +112,26 @@ _FIELDS = (
 )
 
 
+MAX_NAME_CHARS = 200  # targets, names, elevation paths, category labels
+MAX_DISPERSIONS = 200
+MAX_CATEGORIES = 100
+_NUMBERS = ("sigma", "mean", "low", "high", "peak", "nominal_elevation_deg")
+
+
 def _err(target: str, message: str) -> ValueError:
     return ValueError(f"dispersion {target!r}: {message}")
+
+
+def _is_number(value: Any) -> bool:
+    # numbers.Real: Python and NumPy numbers alike; a bool is not a number here
+    return isinstance(value, numbers.Real) and not isinstance(value, bool)
+
+
+def _check_text(target: Any, key: str, value: Any, optional: bool = True) -> None:
+    if value is None and optional:
+        return
+    if not isinstance(value, str) or not value or len(value) > MAX_NAME_CHARS:
+        raise _err(target, f"{key} must be a string of 1 to {MAX_NAME_CHARS} characters")
 
 
 @dataclass(frozen=True)
@@ -127,9 +154,23 @@ class Dispersion:
 
     def __post_init__(self) -> None:
         t, d = self.target, self.distribution
-        if not isinstance(t, str) or not t:
-            raise ValueError(f"dispersion target must be a non-empty string, got {t!r}")
-        if d not in DISTRIBUTIONS:
+        if not isinstance(t, str) or not t or len(t) > MAX_NAME_CHARS:
+            shown = t if not isinstance(t, str) else t[:40] + ("…" if len(t) > 40 else "")
+            raise ValueError(
+                f"dispersion target must be a string of 1 to {MAX_NAME_CHARS} characters, "
+                f"got {shown!r}"
+            )
+        for key in ("name", "units", "elevation_path"):
+            _check_text(t, key, getattr(self, key))
+        for key in _NUMBERS:
+            v = getattr(self, key)
+            if v is None and key not in ("mean", "nominal_elevation_deg"):
+                continue
+            if not _is_number(v) or not math.isfinite(v):
+                raise _err(t, f"{key} must be a finite number (got {v!r})")
+        if not 0 < self.nominal_elevation_deg <= 90:
+            raise _err(t, "nominal_elevation_deg must lie in (0, 90]")
+        if not isinstance(d, str) or d not in DISTRIBUTIONS:
             raise _err(t, f"unknown distribution {d!r} (one of {', '.join(DISTRIBUTIONS)})")
         if self.kind not in KINDS:
             raise _err(t, f"kind must be 'absolute' or 'relative', got {self.kind!r}")
@@ -142,6 +183,12 @@ class Dispersion:
             raise _err(t, "a relative dispersion takes no units other than '%'")
         if d in ("normal", "truncnorm", "rail_tilt") and not (self.sigma and self.sigma > 0):
             raise _err(t, f"{d} needs sigma > 0")
+        if self.sigma is not None and self.sigma <= 0:
+            raise _err(t, "sigma must be > 0")
+        # value = nominal·(1 + δ): beyond 100 % the draws flip the value's sign routinely
+        fraction = (self.sigma or 0.0) * (0.01 if self.units == "%" else 1.0)
+        if self.kind == "relative" and fraction > 1.0:
+            raise _err(t, "a relative sigma must be at most 100 % (1 as a fraction)")
         if d in ("uniform", "triangular"):
             if self.low is None or self.high is None or not self.low < self.high:
                 raise _err(t, f"{d} needs low < high")
@@ -158,8 +205,16 @@ class Dispersion:
         if t == RAIL_TILT_TARGET and d != "rail_tilt":
             raise _err(t, "rail.tilt takes the rail_tilt distribution")
         if d == "categorical":
+            if len(self.categories) > MAX_CATEGORIES:
+                raise _err(t, f"categorical takes at most {MAX_CATEGORIES} categories")
+            for label, _ in self.categories:
+                _check_text(t, "a category label", label, optional=False)
             probs = [p for _, p in self.categories]
-            if not probs or any(not 0.0 <= p <= 1.0 for p in probs) or sum(probs) > 1.0 + 1e-12:
+            if (
+                not probs
+                or any(not _is_number(p) or not 0.0 <= p <= 1.0 for p in probs)
+                or sum(probs) > 1.0 + 1e-12
+            ):
                 raise _err(t, "categorical needs categories with probabilities in [0, 1], sum <= 1")
             if t == "recovery.scenario":
                 bad = [c for c, _ in self.categories if c not in RECOVERY_SCENARIOS]
@@ -242,13 +297,22 @@ class Dispersion:
         if unknown:
             raise ValueError(f"dispersion {data.get('target')!r}: unknown key(s) {unknown}")
         kwargs = dict(data)
+        target = data.get("target")
         categories = kwargs.get("categories")
-        if isinstance(categories, dict):
-            kwargs["categories"] = tuple((str(k), float(v)) for k, v in categories.items())
-        elif categories is not None:
-            kwargs["categories"] = tuple((str(k), float(v)) for k, v in categories)
-        for key in ("sigma", "mean", "low", "high", "peak", "nominal_elevation_deg"):
+        if categories is not None:
+            pairs = categories.items() if isinstance(categories, dict) else categories
+            try:
+                pairs = [(k, v) for k, v in pairs]
+            except (TypeError, ValueError):
+                raise _err(target, "categories must map labels to probabilities") from None
+            if any(not _is_number(v) for _, v in pairs):
+                raise _err(target, "categorical needs categories with numeric probabilities")
+            kwargs["categories"] = tuple((k, float(v)) for k, v in pairs)
+        for key in _NUMBERS:
             if kwargs.get(key) is not None:
+                # numbers only: a string such as "0.1" is a mistake to report, not to convert
+                if not _is_number(kwargs[key]):
+                    raise _err(target, f"{key} must be a finite number (got {kwargs[key]!r})")
                 kwargs[key] = float(kwargs[key])
         return cls(**kwargs)
 
@@ -266,6 +330,13 @@ class DispersionSpec:
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "dispersions", tuple(self.dispersions))
+        if len(self.dispersions) > MAX_DISPERSIONS:
+            raise ValueError(f"dispersion spec: at most {MAX_DISPERSIONS} dispersions")
+        if self.weather is not None:
+            # WeatherOptionError (a ValueError naming the option) passes through unchanged
+            from sim_core.atmosphere.weather_source import check_weather_options
+
+            check_weather_options(self.weather)
         targets = [d.target for d in self.dispersions]
         dupes = sorted({t for t in targets if targets.count(t) > 1})
         if dupes:
@@ -291,13 +362,20 @@ class DispersionSpec:
         """Build from ``{"dispersions": [...], "weather": ...}`` or from a bare list of entries."""
         if isinstance(data, list):
             data = {"dispersions": data}
-        unknown = sorted(set(data) - {"dispersions", "weather"})
+        if not isinstance(data, dict):
+            raise ValueError("dispersion spec: must be an object or a list of dispersions")
+        unknown = sorted(str(k) for k in set(data) - {"dispersions", "weather"})
         if unknown:
             raise ValueError(f"dispersion spec: unknown key(s) {unknown}")
         weather = data.get("weather")
         if weather is not None and not isinstance(weather, dict):
             raise ValueError("dispersion spec: weather must be an object or null")
-        entries = tuple(Dispersion.from_dict(d) for d in data.get("dispersions", ()))
+        raw = data.get("dispersions", ())
+        if not isinstance(raw, list | tuple):
+            raise ValueError("dispersion spec: dispersions must be a list")
+        if len(raw) > MAX_DISPERSIONS:
+            raise ValueError(f"dispersion spec: at most {MAX_DISPERSIONS} dispersions")
+        entries = tuple(Dispersion.from_dict(d) for d in raw)
         return cls(dispersions=entries, weather=weather)
 
 

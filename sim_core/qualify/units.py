@@ -1,8 +1,9 @@
 """Small unit table for dispersion specs and vehicle-file values.
 
 Vehicle files hold SI numbers or strings with an explicit unit suffix (``"12 in"``, ``"350 psi"``,
-DESIGN.md §2/§5). The qualification package needs to read such values, perturb them in SI and write
-them back in the unit they were given in, using the project's unit table (:mod:`sim_core.units`).
+docs/architecture.md §7). The qualification package needs to read such values, perturb them in SI
+and write them back in the unit they were given in, using the project's unit table
+(:mod:`sim_core.units`).
 
 Conventions:
 

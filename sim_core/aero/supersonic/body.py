@@ -23,7 +23,7 @@ that the loading relaxed to before, this is the Mach lag of a thick boattail: on
 gave −0.18/−0.10/−0.03.
 A blunt tip is replaced by the sharp profile beyond the cap (its drag is a separate term).
 The loading derivative follows the published form, which neglects ∂η/∂α (including it moves
-the afterbody and ogive predictions of the table in REFERENCES §1 by 6–40 %).
+the afterbody and ogive predictions of the table in docs/references.md §1.4 by 6–40 %).
 
 A compression corner sharper than any attached oblique shock can turn (more than
 arcsin(1/γ) = 45.6°, the M → ∞ limit of the largest deflection, so the same panels at every

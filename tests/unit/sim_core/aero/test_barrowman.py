@@ -1,6 +1,6 @@
 """Barrowman normal force, CP and roll coefficients against independent references:
-OpenRocket's unit-test rocket, Barrowman's printed worked examples (REFERENCES §1), closed-form
-nose volumes and strip-theory roll equilibrium."""
+OpenRocket's unit-test rocket, Barrowman's printed worked examples (docs/references.md §1.1,
+§1.2), closed-form nose volumes and strip-theory roll equilibrium."""
 
 import math
 

@@ -3,7 +3,7 @@
 Every reference below is computed here from a different formulation than the module's (shock
 kinematics instead of the θ–β–M formula, a cone solution shot outward from the surface with a
 fixed-step RK4 instead of adaptive integration inward from the shock, ...), or quoted from
-NACA Report 1135 tables / REFERENCES.md §1.
+NACA Report 1135 tables / docs/references.md §1.3.
 """
 
 from __future__ import annotations
@@ -59,7 +59,8 @@ def _exact_shock_cp(mach: float, theta: float, g: float = G) -> float:
 
 
 def _nu_air(mach: float) -> float:
-    """ν(M) for γ = 1.4 in radians: √6·atan(√((M²−1)/6)) − atan(√(M²−1)) (REFERENCES.md §1)."""
+    """ν(M) for γ = 1.4 in radians: √6·atan(√((M²−1)/6)) − atan(√(M²−1))
+    (docs/references.md §1.3)."""
     b = math.sqrt(mach * mach - 1.0)
     return math.sqrt(6.0) * math.atan(b / math.sqrt(6.0)) - math.atan(b)
 

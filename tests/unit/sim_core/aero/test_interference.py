@@ -1,4 +1,5 @@
-"""Pitts–Nielsen–Kaattari interference factors against NACA Report 1307 (REFERENCES §1)."""
+"""Pitts–Nielsen–Kaattari interference factors against NACA Report 1307
+(docs/references.md §1.5)."""
 
 import numpy as np
 import pytest

@@ -1,5 +1,5 @@
 """RASAero II "Aero Plots" CSV import: round trip through a file written in the documented layout
-(REFERENCES §1), header matching, unit conversion, row selection and error messages."""
+(docs/references.md §1.6), header matching, unit conversion, row selection and error messages."""
 
 from pathlib import Path
 

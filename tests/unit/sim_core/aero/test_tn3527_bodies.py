@@ -36,7 +36,7 @@ def test_data_set_is_the_reports_two_tables(points):
     measured = [p for p in points if p.cn_alpha_measured is not None]
     assert len(measured) == 120  # the 8-diameter afterbodies were computed, not tested
     assert all(p.afterbody_calibers == 8 for p in points if p.cn_alpha_measured is None)
-    # the transcription carries the six values REFERENCES.md §1 quotes from the same report
+    # the transcription carries the six values docs/references.md §1.4 quotes from the same report
     quoted = {
         ("cone", 3, 3.0, 0): (1.83, 2.00),
         ("cone", 3, 3.0, 10): (3.40, 3.48),

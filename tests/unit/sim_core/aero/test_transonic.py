@@ -196,5 +196,5 @@ def test_finned_rocket_normal_force_rises_through_the_band_and_falls_supersonic(
     body = parts.cn_alpha[:3].sum(axis=0)
     assert cn[1] > cn[0] and cn[1] > cn[2] > cn[3]
     # body alone: the nose's 2 subsonic, growing with Mach from the afterbody's lift
-    # (REFERENCES §1: measured ~1.5 → ~4 per rad between M 0.6 and 4.6)
+    # (docs/references.md §1.3: measured ~1.5 → ~4 per rad between M 0.6 and 4.6)
     assert body[0] == pytest.approx(2.0) and 2.8 < body[3] < 4.2

@@ -1,6 +1,6 @@
 """Site climatology files: the shipped Spaceport America December file, validation, windows.
 
-The shipped file's reference facts are REFERENCES.md §2 (December, Spaceport America region:
+The shipped file's reference facts are docs/references.md §2.2 (December, Spaceport America region:
 westerly jet near 11–13 km with a climatological mean of ~30 m/s, day-to-day ~10–70 m/s, mean
 meridional wind small; site 32.99 N, 106.97 W, 1401 m) and the thesis's launch window (§3.1.5.2:
 eight hours from 08:00 local).

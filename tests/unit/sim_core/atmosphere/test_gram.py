@@ -1,7 +1,7 @@
 """GRAM Suite / Earth-GRAM CSV import, simple profile CSVs, and drawing runs from a database.
 
-The files are written here in GRAM Suite's documented CSV layout (column names of REFERENCES.md
-§2), with extra columns GRAM writes that the importer must ignore.
+The files are written here in GRAM Suite's documented CSV layout (column names of
+docs/references.md §2.4), with extra columns GRAM writes that the importer must ignore.
 """
 
 from __future__ import annotations

@@ -266,8 +266,8 @@ def test_generated_environment_feeds_the_flight_table(clim):
 
 
 def test_two_thousand_profiles_generate_in_well_under_a_second(clim):
-    # Not a wall-time assertion (DESIGN §5): this prints the figure for the report and checks
-    # only that generation is vectorised (shape), the benchmark lives in the report.
+    # Not a wall-time assertion (docs/architecture.md §7): this prints the figure for the report and
+    # checks only that generation is vectorised (shape), the benchmark lives in the report.
     t0 = time.perf_counter()
     b = generate(clim, 2000, seed=1)
     dt = time.perf_counter() - t0

@@ -3,7 +3,7 @@
 References (none of them is this module's own output):
 * the published tables of the standard (NOAA-S/T 76-1562): Table I (T, p, ρ, M by altitude),
   Table VIII (species number densities) and Table 8 of Part 1 (M/M0 from 80 to 86 km),
-  plus the sea-level / tropopause figures of REFERENCES.md §2;
+  plus the sea-level / tropopause figures of docs/references.md §2.1;
 * the ``ussa1976`` package (an independent implementation, test-only dependency).
 
 Known differences of ``ussa1976`` from the standard, measured here and allowed for explicitly:
@@ -104,7 +104,8 @@ def test_upper_pressure_density_and_mean_mass_match_the_standards_table(z_km):
 
 
 def test_density_at_120km_is_the_standards_not_the_fluids_packages_too_low_value():
-    # fluids.ATMOSPHERE_1976 keeps 186.9 K above 86 km and is ~24 % low at 120 km (REFERENCES §2).
+    # fluids.ATMOSPHERE_1976 keeps 186.9 K above 86 km and is ~24 % low at 120 km
+    # (docs/references.md §2.1).
     atm = us1976(120e3)
     assert rel(atm.density_kgm3, 2.222e-8) < 0.01
     fluids_like = 2.222e-8 * (1.0 - 0.24)

@@ -72,7 +72,8 @@ def test_consumer_risk_rejects_impossible_counts():
 # ---------------------------------------------------------------- required runs
 @pytest.mark.parametrize("failures, runs", [(0, 1705), (1, 2880), (2, 3941)])
 def test_required_runs_match_the_nasa_table(failures, runs):
-    # Hanson & Beard, NASA/TP-2010-216447 (REFERENCES.md §3): 99.865 % at 90 % confidence.
+    # Hanson & Beard, NASA/TP-2010-216447 (docs/references.md §3.1): 99.865 % at 90 %
+    # confidence.
     assert required_runs(0.99865, 0.90, failures) == runs
     assert (
         consumer_risk(failures, runs, 0.00135) <= 0.10 < consumer_risk(failures, runs - 1, 0.00135)

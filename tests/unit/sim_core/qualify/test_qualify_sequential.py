@@ -136,7 +136,8 @@ def test_fixed_sample_plan_meets_both_error_rates(plan):
 
 
 def test_repeated_fixed_sample_looks_inflate_the_consumer_risk():
-    # REFERENCES.md §3: looking every 1000 runs up to 10 000 at 99.865 % / 10 % gives ≈ 23 %.
+    # docs/references.md §3.2: looking every 1000 runs up to 10 000 at 99.865 % / 10 % gives
+    # ≈ 23 %.
     # SE ≈ 0.003 with 20 000 campaigns; the band 0.20–0.26 is > 10 SE wide on each side.
     looks = np.arange(1000, 10_001, 1000)
     oc = simulate_repeated_looks(0.00135, 0.10, looks, 0.00135, N_CAMPAIGNS, seed=3)

@@ -1,5 +1,6 @@
 """Bodies of revolution (sim_core.aero.supersonic.body) against the published predictions of
-the second-order shock-expansion method (Syvertson & Dennis, NACA TN 3527; REFERENCES §1) and
+the second-order shock-expansion method (Syvertson & Dennis, NACA TN 3527;
+docs/references.md §1.4) and
 exact cone relations."""
 
 import math
