@@ -1,7 +1,11 @@
 # Karman on Redis + Postgres: `docker compose up -d --scale worker=4`.
 # Environment (e.g. in a .env file next to this one): KARMAN_API_TOKEN (required),
 # POSTGRES_PASSWORD, WORKER_CONCURRENCY (pool processes per worker container, default 2),
-# KARMAN_PORT (API port on the host, default 8000), FLOWER_PORT (default 5555).
+# KARMAN_PORT (API port on the host, default 8000), FLOWER_PORT (default 5555),
+# FLOWER_BASIC_AUTH (user:password for Flower; Flower is open without it).
+# Flower (the Celery monitor, which can also revoke tasks and shut workers down) is published on
+# the host's loopback interface only: reach it from elsewhere through an SSH tunnel or a proxy
+# with authentication, and set FLOWER_BASIC_AUTH.
 # Not run on the development machine (it has no Docker engine); kept correct by review.
 
 x-karman-env: &karman-env
@@ -110,8 +114,10 @@ services:
     environment:
       CELERY_BROKER_URL: redis://redis:6379/0
       FLOWER_PORT: "5555"
+      # Passed on only when set (an empty value would lock everyone out).
+      FLOWER_BASIC_AUTH:
     ports:
-      - "${FLOWER_PORT:-5555}:5555"
+      - "127.0.0.1:${FLOWER_PORT:-5555}:5555"
     depends_on:
       redis:
         condition: service_healthy

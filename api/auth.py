@@ -43,10 +43,18 @@ def resolve_token(settings: Settings | None = None) -> str:
     return token
 
 
-def _check(credentials: HTTPAuthorizationCredentials | None) -> None:
+def has_valid_token(credentials: HTTPAuthorizationCredentials | None) -> bool:
+    """Whether the request carries the API token."""
     expected = resolve_token()
     given = credentials.credentials if credentials is not None else ""
-    if not given or not hmac.compare_digest(given.encode(), expected.encode()):
+    try:
+        return bool(given) and hmac.compare_digest(given.encode(), expected.encode())
+    except UnicodeEncodeError:  # a header cannot carry one, but be sure
+        return False
+
+
+def _check(credentials: HTTPAuthorizationCredentials | None) -> None:
+    if not has_valid_token(credentials):
         raise HTTPException(
             status.HTTP_401_UNAUTHORIZED,
             "a valid bearer token is required (Authorization: Bearer <token>)",

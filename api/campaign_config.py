@@ -13,7 +13,13 @@ import secrets
 from typing import Any
 
 from api.schemas import ACTIVE_LEARNING_FIELDS, CampaignCreate
-from api.validation import field_error, mission_dict, unprocessable, validate_vehicle
+from api.validation import (
+    check_weather,
+    field_error,
+    mission_dict,
+    unprocessable,
+    validate_vehicle,
+)
 from db.models import Vehicle
 from db.settings import Settings
 
@@ -24,61 +30,142 @@ MAX_POPULATION_VALUES = 40_000_000  # population points × input dimensions (320
 
 
 def _flight_options(raw: dict[str, Any] | None) -> dict[str, Any]:
-    from sim_core import FlightOptions
+    """The request's flight_options, checked by the flight core's own rules (``FlightOptions``
+    builds them and refuses bad values): returned as given for the worker, or a 422 naming each
+    bad ``body.flight_options.<field>``. JSON types are checked strictly first: booleans and
+    strings are not numbers, ``max_points`` and the budgets are integers."""
+    from sim_core import FlightOptions, FlightOptionsError
 
     if not raw:
         return {}
-    names = {f.name: f for f in dataclasses.fields(FlightOptions)}
+    names = {f.name for f in dataclasses.fields(FlightOptions)}
+    integers = ("max_points", "max_steps", "max_rhs_evals")
     errors = []
+
+    def bad(key: str, msg: str) -> None:
+        errors.append(field_error(["body", "flight_options", key], msg))
+
     for key, value in raw.items():
         if key not in names:
-            errors.append(field_error(["body", "flight_options", key], "unknown flight option"))
+            bad(key, "unknown flight option")
         elif key == "parachutes":
             if value is not None and not (
                 isinstance(value, list) and all(isinstance(v, str) for v in value)
             ):
-                errors.append(field_error(["body", "flight_options", key], "a list of names"))
-        elif key in ("earth_rotation",):
+                bad(key, "a list of names")
+        elif key == "earth_rotation":
             if not isinstance(value, bool):
-                errors.append(field_error(["body", "flight_options", key], "must be a boolean"))
+                bad(key, "must be a boolean")
         elif key == "gravity":
-            if value not in ("inverse_square", "constant"):
-                errors.append(
-                    field_error(["body", "flight_options", key], "inverse_square|constant")
-                )
-        elif key == "max_points":
-            if not isinstance(value, int) or isinstance(value, bool) or not 10 <= value <= 100_000:
-                errors.append(
-                    field_error(["body", "flight_options", key], "an integer in [10, 1e5]")
-                )
+            if not isinstance(value, str):
+                bad(key, "inverse_square|constant")
+        elif key in integers:
+            if not (value is None and key != "max_points") and (
+                not isinstance(value, int) or isinstance(value, bool)
+            ):
+                bad(key, "must be an integer")
         elif (
             not isinstance(value, int | float)
             or isinstance(value, bool)
-            or not math.isfinite(value)
+            or (isinstance(value, float) and not math.isfinite(value))
         ):
-            errors.append(field_error(["body", "flight_options", key], "must be a finite number"))
+            bad(key, "must be a finite number")
+    # The values that passed are checked together (ranges, min_step_s < max_step_s), so one
+    # response names every bad field.
+    reported = {e["loc"][2] for e in errors}
+    opts = {k: v for k, v in raw.items() if k in names and k not in reported}
+    if opts.get("parachutes") is not None:
+        opts["parachutes"] = tuple(opts["parachutes"])
+    try:
+        FlightOptions(**opts)
+    except FlightOptionsError as exc:
+        for name, msg in exc.errors:
+            bad(name, msg)
     if errors:
         raise unprocessable(errors)
     return dict(raw)
 
 
-def _spec(req: CampaignCreate, vehicle_dict: dict, seed: int) -> dict[str, Any]:
+def _entry_errors(raw: Any) -> list[dict[str, Any]]:
+    """A 422 entry per invalid dispersion of the request, at its index (``dispersions[i]``)."""
+    from sim_core.qualify.spec import Dispersion
+
+    entries, loc = raw, ["body", "dispersions"]
+    if isinstance(raw, dict):
+        entries, loc = raw.get("dispersions", []), [*loc, "dispersions"]
+    if not isinstance(entries, list):
+        return []
+    errors = []
+    for i, entry in enumerate(entries):
+        try:
+            Dispersion.from_dict(entry)
+        except (ValueError, TypeError) as exc:
+            errors.append(field_error([*loc, i], str(exc)))
+    return errors
+
+
+def _spec(
+    req: CampaignCreate, vehicle_dict: dict, seed: int, vehicle: Any, files: dict[str, str]
+) -> dict[str, Any]:
+    """The frozen dispersion spec (the request's, or the flight core's default), or a 422.
+
+    Checked: every entry (finite parameters, ranges: ``sim_core.qualify.spec``), named at its
+    index; the weather options, at ``dispersions.weather.<option>`` — a site must be a shipped
+    one or a file stored with the vehicle, profiles stored files, each loading as a worker would
+    load it from the campaign's files (``api.validation.check_weather``); every target exists in
+    the vehicle, and none is a file reference (another value would name a file that was not
+    stored with the vehicle, or one outside its folder)."""
+    from db.vehicle_files import is_file_reference
+    from sim_core.atmosphere.weather_source import WeatherOptionError
     from sim_core.montecarlo import spec_from
     from sim_core.qualify.sampling import resolve_run
 
+    weather_loc = ["body", "dispersions", "weather"]
     try:
         spec = spec_from(req.dispersions, vehicle_dict)
+    except WeatherOptionError as exc:
+        where = [*weather_loc, exc.option] if exc.option else weather_loc
+        raise unprocessable([field_error(where, str(exc))]) from None
+    except (ValueError, KeyError, TypeError) as exc:
+        errors = _entry_errors(req.dispersions) or [field_error(["body", "dispersions"], str(exc))]
+        raise unprocessable(errors) from None
+    files_targeted = [
+        d.target for d in spec.dispersions if is_file_reference(vehicle_dict, d.target)
+    ]
+    if files_targeted:
+        raise unprocessable(
+            [
+                field_error(
+                    ["body", "dispersions"],
+                    f"{t}: a file reference cannot be dispersed (its file is stored with the "
+                    "vehicle; upload a vehicle per file instead)",
+                )
+                for t in files_targeted
+            ]
+        )
+    try:
         resolve_run(spec, vehicle_dict, seed, 1)  # every target must exist in the vehicle
     except (ValueError, KeyError, TypeError) as exc:
         raise unprocessable([field_error(["body", "dispersions"], str(exc))]) from None
+    check_weather(spec.weather, vehicle, files, weather_loc)
     return spec.to_dict()
 
 
 def _requirement(req: CampaignCreate, mission: dict | None) -> dict[str, float]:
+    """The requirement (the request's, else the mission block's), checked by the flight core's
+    ``Requirement`` (reliability and consumer risk in ``RELIABILITY_RANGE`` and
+    ``CONSUMER_RISK_RANGE``) whatever the request model let through, or a 422 naming the field."""
     from sim_core.qualify.risk import Requirement
 
+    def field_of(exc: ValueError) -> str:
+        return "consumer_risk" if "consumer_risk" in str(exc).split(":")[0] else "reliability"
+
     if req.requirement is not None:
-        return req.requirement.model_dump()
+        try:
+            return Requirement(**req.requirement.model_dump()).to_dict()
+        except ValueError as exc:
+            loc = ["body", "requirement", field_of(exc)]
+            raise unprocessable([field_error(loc, str(exc))]) from None
     try:
         return Requirement.from_mission(mission).to_dict()
     except ValueError as exc:
@@ -234,7 +321,10 @@ def _check_stopping(req: CampaignCreate) -> None:
             )
         )
     if req.stopping.rule != "active_learning":
+        fields = type(req.stopping).model_fields
         for name in sorted(req.stopping.model_fields_set & set(ACTIVE_LEARNING_FIELDS)):
+            if getattr(req.stopping, name) == fields[name].default:
+                continue  # the default written out (e.g. a form sending every field) is harmless
             errors.append(
                 field_error(["body", "stopping", name], "only used with rule active_learning")
             )
@@ -255,15 +345,17 @@ def build_config(
         return sweep_config(req, vehicle_row, settings)
     seed = req.seed if req.seed is not None else secrets.randbits(63)
     vehicle_dict = dict(vehicle_row.data)
+    mission_loc = None
     if req.mission is not None:
+        # the request's mission block is validated by the vehicle schema (finite values in
+        # range) and its errors name body.mission.<field>
         vehicle_dict["mission"] = req.mission
-        vehicle, _ = validate_vehicle(vehicle_dict, vehicle_row.files)
-    else:
-        vehicle, _ = validate_vehicle(vehicle_dict, vehicle_row.files)
+        mission_loc = ["body", "mission"]
+    vehicle, _ = validate_vehicle(vehicle_dict, vehicle_row.files, mission_loc=mission_loc)
     mission = mission_dict(vehicle)
     requirement = _requirement(req, mission)
     options = _flight_options(req.flight_options)
-    spec = _spec(req, vehicle_dict, seed)
+    spec = _spec(req, vehicle_dict, seed, vehicle, vehicle_row.files or {})
     cap = settings.max_runs_per_campaign
     if req.stopping.rule == "sequential":
         wave = req.wave_size or DEFAULT_SEQUENTIAL_WAVE

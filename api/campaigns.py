@@ -52,6 +52,7 @@ def create_campaign(body: CampaignCreate) -> CampaignOut:
         )
         s.add(c)
         s.flush()
+        campaign_out(s, c, full=True).model_dump_json()  # an answer that fails rolls back
         campaign_id = c.id
     send_advance(campaign_id)
     with session_scope() as s:

@@ -2,7 +2,7 @@
 dispersed inputs and the k-NN failure map over two chosen inputs.
 
 Both read the campaign's counted, finished, dispersed runs (index ≥ 1, no re-runs; an ``error``
-run is a failure, DESIGN.md §4) with their resolved input features, and are cached per
+run is a failure, docs/architecture.md §4.1) with their resolved input features, and are cached per
 (campaign, finished-run count, parameters) like the aggregates, so a watching dashboard costs one
 count query while nothing changed.
 """

@@ -22,6 +22,7 @@ from api import (
     vehicles,
 )
 from api.auth import resolve_token
+from api.errors import SafeJSONResponse, document_errors
 from api.errors import install as install_errors
 from api.limits import BodySizeLimit
 from db.settings import get_settings
@@ -37,7 +38,9 @@ def create_app() -> FastAPI:
         title="Karman",
         version="0.1.0",
         description="Monte Carlo qualification and optimisation of sounding rockets, as a service. "
-        "Writes need `Authorization: Bearer <token>`.",
+        "Writes need `Authorization: Bearer <token>`. Every error answer is JSON with a "
+        "`detail`; a 422's `detail` lists the invalid fields (`loc`, `msg`, `type`).",
+        default_response_class=SafeJSONResponse,
     )
     install_errors(app)
     for module in (
@@ -52,6 +55,7 @@ def create_app() -> FastAPI:
         health,
         dashboard,
     ):
+        document_errors(module.router)
         app.include_router(module.router)
     app.mount("/dashboard", StaticFiles(directory=STATIC, html=True), name="dashboard")
 

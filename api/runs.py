@@ -5,17 +5,21 @@ from __future__ import annotations
 
 import csv
 import io
+import math
 from collections.abc import Iterator
 from typing import Literal
 
-from fastapi import APIRouter, Depends, HTTPException, Path, Query
+from fastapi import APIRouter, Depends, HTTPException, Path, Query, Request
 from fastapi.responses import StreamingResponse
+from pydantic_core import PydanticSerializationError
 from sqlalchemy import String, cast, func, select
 from sqlalchemy.orm import Session
 
-from api.auth import read_access, require_token
+from api.auth import Credentials, has_valid_token, read_access, require_token
+from api.errors import json_line
 from api.errors_http import not_found
-from api.schemas import ID_MAX, RunOut, RunPage
+from api.limits import TokenBucket
+from api.schemas import ID_MAX, ErrorOut, RunOut, RunPage, valid_text
 from db.models import FLOAT_SUMMARY_COLUMNS, TEXT_SUMMARY_COLUMNS, Campaign, Run, utcnow
 from db.session import session_scope
 from db.settings import get_settings
@@ -92,12 +96,19 @@ def _csv_row(r: Run, features: list[str]) -> list:
     return row
 
 
+def _json_line(out: RunOut) -> str:
+    try:
+        return out.model_dump_json()
+    except PydanticSerializationError:  # text UTF-8 cannot hold, from an old row
+        return json_line(out.model_dump(mode="json"))
+
+
 def _stream(stmt, fmt: str) -> Iterator[str]:  # noqa: ANN001
     with session_scope() as s:
         rows = s.scalars(stmt.order_by(Run.id).execution_options(yield_per=500))
         if fmt == "jsonl":
             for r in rows:
-                yield run_out(r, inputs=True).model_dump_json() + "\n"
+                yield _json_line(run_out(r, inputs=True)) + "\n"
             return
         buf = io.StringIO()
         writer = csv.writer(buf)
@@ -108,12 +119,12 @@ def _stream(stmt, fmt: str) -> Iterator[str]:  # noqa: ANN001
                 writer.writerow(CSV_COLUMNS + [f"feature.{f}" for f in features])
             writer.writerow(_csv_row(r, features))
             if buf.tell() > 64_000:
-                yield buf.getvalue()
+                yield valid_text(buf.getvalue())
                 buf.seek(0)
                 buf.truncate()
         if features is None:
             writer.writerow(CSV_COLUMNS)
-        yield buf.getvalue()
+        yield valid_text(buf.getvalue())
 
 
 @router.get(
@@ -154,14 +165,43 @@ def list_runs(
         return RunPage(items=items, next_cursor=cursor, total=int(total or 0))
 
 
-@router.get("/runs/{run_id}", response_model=RunOut, dependencies=[Depends(read_access)])
+#: Re-flights by clients without the API token: a burst of 6, then one every 5 s per client
+#: (per API process). Each one is a full flight on the API's own cores.
+REFLY_LIMIT = TokenBucket(burst=6, per_s=0.2)
+
+
+@router.get(
+    "/runs/{run_id}",
+    response_model=RunOut,
+    dependencies=[Depends(read_access)],
+    responses={
+        429: {
+            "model": ErrorOut,
+            "description": "too many re-flights (trajectory=true) from this client without the "
+            "API token; retry after Retry-After seconds",
+        },
+        503: {
+            "model": ErrorOut,
+            "description": "the database is unavailable, or too many "
+            "trajectories are being re-flown; retry shortly",
+        },
+    },
+)
 def get_run(
+    request: Request,
+    credentials: Credentials,
     run_id: int = Path(ge=1, le=ID_MAX),
     trajectory: bool = Query(False, description="re-fly the run and return its time series"),
     max_points: int = Query(1000, ge=10, le=20_000),
 ) -> RunOut:
     """A run's inputs and summary; with ``trajectory=true`` the flight is re-flown from its stored
-    inputs (runs are reproducible, trajectories are never stored)."""
+    inputs (runs are reproducible, trajectories are never stored).
+
+    A re-flight costs a whole flight of the API's CPU, and reads are open, so clients without the
+    API token may re-fly a burst of 6 runs, then one every 5 seconds (per client address and API
+    process); beyond that they get 429 with ``Retry-After``. Requests with the token (as the
+    dashboard sends once it is pasted) are not limited. The dashboard's run page re-flies once
+    per visit, so it works without a token."""
     with session_scope() as s:
         r = s.get(Run, run_id)
         if r is None:
@@ -170,6 +210,16 @@ def get_run(
     if trajectory:
         from api.trajectory import refly
 
+        if not has_valid_token(credentials):
+            client = request.client.host if request.client else "unknown"
+            wait = REFLY_LIMIT.take(client)
+            if wait > 0:
+                raise HTTPException(
+                    429,
+                    "too many trajectory re-flights from this client: retry in "
+                    f"{math.ceil(wait)} s, or send the API token (Authorization: Bearer <token>)",
+                    headers={"Retry-After": str(math.ceil(wait))},
+                )
         out.trajectory = refly(out, max_points)
     return out
 

@@ -2,10 +2,21 @@
 
 from __future__ import annotations
 
+import math
 from datetime import datetime
 from typing import Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, field_validator
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    SerializationInfo,
+    SerializerFunctionWrapHandler,
+    ValidationError,
+    field_validator,
+    model_serializer,
+)
+from pydantic_core import InitErrorDetails, PydanticCustomError, PydanticSerializationError
 
 SEED_MAX = 2**63 - 1
 ID_MAX = 2**31 - 1
@@ -13,23 +24,149 @@ ID_MAX = 2**31 - 1
 CampaignKind = Literal["monte_carlo", "optimization", "sweep"]
 
 
-def _no_nul(value: Any, where: str = "body") -> Any:
-    """Reject NUL characters anywhere (Postgres text and JSON cannot store them)."""
+#: Bounds on free-form request values (vehicle files, dispersion specs, missions, options):
+#: deeper or bigger values are refused with a 422 before anything is stored.
+MAX_DEPTH = 32
+MAX_ITEMS = 100_000
+MAX_KEY_CHARS = 1_000
+MAX_TEXT_CHARS = 10_000
+MAX_FILE_CHARS = 4_000_000
+MAX_INT = 2**63 - 1
+
+
+class BadValueError(ValueError):
+    """A value refused by :func:`check_value`; ``loc`` is its path inside the checked value."""
+
+    def __init__(self, loc: tuple[str | int, ...], message: str) -> None:
+        super().__init__(message)
+        self.loc = loc
+        self.message = message
+
+
+def _printable(text: str, limit: int = 60) -> str:
+    """``text`` shortened, with characters UTF-8 cannot hold escaped (for messages)."""
+    short = text if len(text) <= limit else text[:limit] + "…"
+    return short.encode("utf-8", "backslashreplace").decode("utf-8")
+
+
+def _text_problem(text: str, max_chars: int) -> str | None:
+    if len(text) > max_chars:
+        return f"at most {max_chars} characters (got {len(text)})"
+    if "\x00" in text:
+        return "NUL characters are not allowed"
+    try:
+        text.encode("utf-8")
+    except UnicodeEncodeError:
+        return f"not valid Unicode (a lone UTF-16 surrogate in '{_printable(text)}')"
+    return None
+
+
+def check_value(
+    value: Any,
+    max_chars: int = MAX_TEXT_CHARS,
+    finite: bool = True,
+    loc: tuple[str | int, ...] = (),
+    budget: list[int] | None = None,
+) -> Any:
+    """``value`` if the database and strict JSON can store it and serve it back, else
+    :class:`BadValueError` naming the first bad part: strings and dict keys must be valid Unicode
+    (no lone UTF-16 surrogate) without NUL, at most ``max_chars`` (keys :data:`MAX_KEY_CHARS`)
+    long; numbers finite (unless ``finite`` is false) and integers within 64 bits; nesting at most
+    :data:`MAX_DEPTH` deep and :data:`MAX_ITEMS` values in all."""
+    budget = budget if budget is not None else [MAX_ITEMS]
+    budget[0] -= 1
+    if budget[0] < 0:
+        raise BadValueError(loc, f"more than {MAX_ITEMS} values in all")
     if isinstance(value, str):
-        if "\x00" in value:
-            raise ValueError(f"{where}: NUL characters are not allowed")
-    elif isinstance(value, dict):
-        for k, v in value.items():
-            _no_nul(k, where)
-            _no_nul(v, f"{where}.{k}")
-    elif isinstance(value, list):
-        for i, v in enumerate(value):
-            _no_nul(v, f"{where}[{i}]")
+        problem = _text_problem(value, max_chars)
+        if problem:
+            raise BadValueError(loc, problem)
+    elif isinstance(value, bool) or value is None:
+        pass
+    elif isinstance(value, int):
+        if abs(value) > MAX_INT:
+            raise BadValueError(loc, "integers must lie within ±(2**63 - 1)")
+    elif isinstance(value, float):
+        if finite and not math.isfinite(value):
+            raise BadValueError(loc, f"numbers must be finite (got {value})")
+    elif isinstance(value, dict | list):
+        if len(loc) >= MAX_DEPTH:
+            raise BadValueError(loc, f"nested deeper than {MAX_DEPTH} levels")
+        if isinstance(value, dict):
+            for key, item in value.items():
+                if not isinstance(key, str):
+                    raise BadValueError(loc, "keys must be strings")
+                problem = _text_problem(key, MAX_KEY_CHARS)
+                if problem:
+                    raise BadValueError((*loc, key), f"key: {problem}")
+                check_value(item, max_chars, finite, (*loc, key), budget)
+        else:
+            for i, item in enumerate(value):
+                check_value(item, max_chars, finite, (*loc, i), budget)
+    else:
+        raise BadValueError(loc, f"unsupported value of type {type(value).__name__}")
     return value
 
 
+def checked(value: Any, **options: Any) -> Any:
+    """:func:`check_value` for a field validator: a refusal becomes a validation error at the
+    bad part's own location (``["body", "vehicle", "components", 0, "name"]``)."""
+    try:
+        return check_value(value, **options)
+    except BadValueError as bad:
+        part: Any = value
+        try:
+            for key in bad.loc:
+                part = part[key]
+        except (KeyError, IndexError, TypeError):
+            part = None
+        error = PydanticCustomError("value_error", "{message}", {"message": bad.message})
+        raise ValidationError.from_exception_data(
+            "request", [InitErrorDetails(type=error, loc=bad.loc, input=part)]
+        ) from None
+
+
+def valid_text(text: str) -> str:
+    """``text`` with UTF-16 surrogate pairs joined and lone surrogates replaced by U+FFFD."""
+    try:
+        text.encode("utf-8")
+    except UnicodeEncodeError:
+        return text.encode("utf-16", "surrogatepass").decode("utf-16", "replace")
+    return text
+
+
+def scrub(value: Any) -> Any:
+    """A copy of a JSON-like value that strict JSON and UTF-8 accept: non-finite floats become
+    None, strings (and keys) valid Unicode; anything else is kept."""
+    if isinstance(value, dict):
+        return {scrub(k) if isinstance(k, str) else k: scrub(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [scrub(v) for v in value]
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, str):
+        return valid_text(value)
+    return value
+
+
+class Out(BaseModel):
+    """A response model that always serialises: when a stored value cannot be written as JSON
+    (text with a lone UTF-16 surrogate, from a row older than the input checks) it is served
+    with U+FFFD in its place instead of failing the request. Non-finite floats are ``null``."""
+
+    @model_serializer(mode="wrap")
+    def _always_serialisable(
+        self, handler: SerializerFunctionWrapHandler, info: SerializationInfo
+    ) -> Any:
+        try:
+            return handler(self)
+        except (ValueError, PydanticSerializationError):  # UnicodeEncodeError is a ValueError
+            fixed = type(self).model_construct(**{k: scrub(v) for k, v in self.__dict__.items()})
+            return handler(fixed)
+
+
 class Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
 
 
 class VehicleCreate(Strict):
@@ -41,13 +178,23 @@ class VehicleCreate(Strict):
     files: dict[str, str] = Field(default_factory=dict)
     source: str | None = Field(None, max_length=500)
 
-    @field_validator("vehicle", "files", "source")
+    @field_validator("vehicle", mode="before")
     @classmethod
-    def _nul(cls, v: Any) -> Any:
-        return _no_nul(v)
+    def _vehicle(cls, v: Any) -> Any:
+        return checked(v)
+
+    @field_validator("files", mode="before")
+    @classmethod
+    def _files(cls, v: Any) -> Any:
+        return checked(v, max_chars=MAX_FILE_CHARS)
+
+    @field_validator("source", mode="before")
+    @classmethod
+    def _source(cls, v: Any) -> Any:
+        return checked(v, max_chars=500) if isinstance(v, str) else v
 
 
-class VehicleOut(BaseModel):
+class VehicleOut(Out):
     id: int
     name: str
     content_hash: str
@@ -104,7 +251,7 @@ class CampaignCreate(Strict):
     kind: CampaignKind = "monte_carlo"
     vehicle_id: int = Field(ge=1, le=ID_MAX)
     name: str | None = Field(None, max_length=200)
-    runs: int | None = Field(None, ge=1)
+    runs: int | None = Field(None, ge=1, le=ID_MAX)
     seed: int | None = Field(None, ge=0, le=SEED_MAX)
     stopping: Stopping = Field(default_factory=Stopping)
     dispersions: dict[str, Any] | list[dict[str, Any]] | None = None
@@ -115,13 +262,24 @@ class CampaignCreate(Strict):
     optimization: OptimizationIn | None = None
     sweep: dict[str, Any] | None = None
 
-    @field_validator("dispersions", "mission", "flight_options", "sweep", "name")
+    @field_validator("dispersions", "mission", "flight_options", mode="before")
     @classmethod
-    def _nul(cls, v: Any) -> Any:
-        return _no_nul(v)
+    def _free_form(cls, v: Any) -> Any:
+        return checked(v)
+
+    @field_validator("sweep", mode="before")
+    @classmethod
+    def _sweep(cls, v: Any) -> Any:
+        # Non-finite grid values are refused by api.sweep_config, naming the point.
+        return checked(v, finite=False)
+
+    @field_validator("name", mode="before")
+    @classmethod
+    def _name(cls, v: Any) -> Any:
+        return checked(v, max_chars=200) if isinstance(v, str) else v
 
 
-class Counts(BaseModel):
+class Counts(Out):
     queued: int = 0
     running: int = 0
     done: int = 0
@@ -132,7 +290,7 @@ class Counts(BaseModel):
     total: int = 0
 
 
-class CampaignOut(BaseModel):
+class CampaignOut(Out):
     id: int
     name: str | None
     kind: str
@@ -156,12 +314,12 @@ class CampaignOut(BaseModel):
     links: dict[str, str] = Field(default_factory=dict)
 
 
-class CampaignPage(BaseModel):
+class CampaignPage(Out):
     items: list[CampaignOut]
     next_cursor: int | None
 
 
-class RunOut(BaseModel):
+class RunOut(Out):
     id: int
     campaign_id: int
     index: int
@@ -183,17 +341,37 @@ class RunOut(BaseModel):
     trajectory: dict[str, Any] | None = None
 
 
-class RunPage(BaseModel):
+class RunPage(Out):
     items: list[RunOut]
     next_cursor: int | None
     total: int
 
 
 class ErrorOut(BaseModel):
+    """Every error answer: ``detail`` is a message (a list of field errors for a 422)."""
+
     detail: Any
 
 
-class Health(BaseModel):
+class FieldError(BaseModel):
+    """One invalid field: where it is (``["body", "vehicle", "rail", "length"]``), what is wrong,
+    the kind of error; ``field`` is the flight core's path of the field, ``input`` the value given
+    (shortened, made JSON-safe: ``"NaN"``, ``"Infinity"``, escaped surrogates)."""
+
+    loc: list[str | int]
+    msg: str
+    type: str
+    field: str | None = None
+    input: Any = None
+
+
+class ValidationErrorOut(BaseModel):
+    """A 422: every invalid field of the request."""
+
+    detail: list[FieldError]
+
+
+class Health(Out):
     status: Literal["ok", "degraded"]
     database: str
     broker: str

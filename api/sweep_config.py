@@ -8,6 +8,14 @@ vehicle-path value is in the unit the vehicle file writes that field in, a multi
 name-suffix unit, a wind speed in m/s; ``units`` names another one (``mph``, ``kt``, ``ft``…).
 ``W`` is the constant wind of the component not swept (default calm / from north).
 The stored values are SI (what the flight core applies); the values as given are kept for display.
+
+Every value is checked before the campaign is stored, as the worker will use it: numbers finite,
+wind speeds in [0, MAX_WIND_SPEED_MPS] m/s and directions in [-360, 360]°, and each vehicle-path
+or multiplier value applied to the vehicle (the others nominal) must give a vehicle the schema
+accepts (``rail.elevation_deg`` 1000 is refused at its index, not flown as a failed run) with
+flight options the flight core accepts; with two inputs every grid point is checked as well, up
+to :data:`MAX_CHECKED_POINTS` of them (about a millisecond each). File references (``motor.file``)
+cannot be swept: only the files stored with the vehicle exist for its runs.
 """
 
 from __future__ import annotations
@@ -24,6 +32,8 @@ from db.settings import Settings
 from worker.sweep import WEATHER_TARGETS
 
 MAX_INPUTS = 2
+MAX_CHECKED_POINTS = 1000  # grid points of a two-input sweep validated one by one
+MAX_POINT_ERRORS = 10  # grid points named in one answer
 SPEED_UNITS = {
     "m/s": 1.0,
     "mps": 1.0,
@@ -58,6 +68,7 @@ def _vehicle_unit(vehicle: dict, target: str) -> tuple[str | None, bool]:
 def _resolve_input(
     entry: Any, i: int, vehicle: dict
 ) -> tuple[dict[str, Any] | None, list[dict[str, Any]]]:
+    from db.vehicle_files import is_file_reference
     from sim_core.qualify import units as u
     from sim_core.qualify.spec import MULTIPLIERS, RAIL_TILT_TARGET, RECOVERY_SCENARIOS
 
@@ -92,6 +103,15 @@ def _resolve_input(
     elif target == RAIL_TILT_TARGET:
         errors.append(
             field_error([*loc, "target"], "sweep rail.elevation_deg or a rail offset multiplier")
+        )
+        return None, errors
+    elif target not in MULTIPLIERS and is_file_reference(vehicle, target):
+        errors.append(
+            field_error(
+                [*loc, "target"],
+                f"{target} is a file reference: only the files stored with the vehicle exist "
+                "for its runs (upload a vehicle per file instead)",
+            )
         )
         return None, errors
     elif target in MULTIPLIERS:
@@ -129,12 +149,94 @@ def _resolve_input(
             si.append(v)
         elif not _number(v):
             errors.append(field_error([*loc, "values", j], "must be a finite number"))
-        elif target == "weather.wind_speed_mps" and v < 0:
-            errors.append(field_error([*loc, "values", j], "a wind speed must be >= 0"))
+        elif target in WEATHER_TARGETS:
+            value = convert(v)
+            key = target.split(".", 1)[1]
+            msg = _wind_error(key, value)
+            if msg:
+                errors.append(field_error([*loc, "values", j], msg))
+            else:
+                si.append(value)
         else:
-            si.append(convert(v))
+            try:
+                value = convert(v)
+            except (OverflowError, ValueError):
+                value = math.inf
+            if not math.isfinite(value):  # e.g. 1e308 mi: finite as given, not in metres
+                errors.append(field_error([*loc, "values", j], "must be finite in SI units"))
+            else:
+                si.append(value)
     out = {"target": target, "values": si, "given": list(values), "units": units}
     return (None if errors else out), errors
+
+
+def _wind_error(key: str, value: float) -> str | None:
+    """Why a constant-wind value is refused (the ranges of ``check_weather_options``), or None."""
+    from sim_core.limits import MAX_WIND_SPEED_MPS
+
+    if key == "wind_speed_mps" and not 0.0 <= value <= MAX_WIND_SPEED_MPS:
+        return f"a wind speed must lie in [0, {MAX_WIND_SPEED_MPS:g}] m/s (got {value:g} m/s)"
+    if key == "wind_from_deg" and not -360.0 <= value <= 360.0:
+        return f"a wind direction must lie in [-360, 360] deg (got {value:g} deg)"
+    return None
+
+
+def _point_problems(vehicle: dict, folder: str, point: dict[str, Any], base: Any) -> list[str]:
+    """What the vehicle schema and the flight options refuse at grid ``point`` (the values a
+    worker applies there: ``worker.sweep.run_inputs``), as ``"field: message"`` lines."""
+    from sim_core import FlightOptionsError, VehicleError, vehicle_from_dict
+    from sim_core.montecarlo import flight_options
+    from sim_core.qualify.sampling import RunInputs, apply_inputs
+    from worker.sweep import run_inputs, split
+
+    inputs = RunInputs.from_dict(split(run_inputs(vehicle, 0, 0, point))[0])
+    try:
+        v = vehicle_from_dict(apply_inputs(vehicle, inputs), base_dir=folder, confine_files=True)
+        flight_options(inputs, v, base)
+    except (VehicleError, FlightOptionsError) as exc:
+        return [f"{p}: {m}" for p, m in exc.errors]
+    except (ValueError, TypeError, KeyError, ArithmeticError) as exc:
+        return [str(exc)]
+    return []
+
+
+def _grid_errors(
+    inputs: list[dict[str, Any]], vehicle: dict, files: dict[str, str], options: dict
+) -> list[dict[str, Any]]:
+    """422 entries for the grid values a worker could not fly (module docstring): each value
+    alone at ``inputs[i].values[j]``, then (when every value passes) each point of a two-input
+    grid of at most MAX_CHECKED_POINTS points at ``inputs``."""
+    import itertools
+    import tempfile
+    from pathlib import Path
+
+    from db.vehicle_files import write_files
+    from worker.context import flight_options as base_options
+
+    base = base_options({"flight_options": options})
+    checked = [(i, e) for i, e in enumerate(inputs) if e["target"] not in WEATHER_TARGETS]
+    errors: list[dict[str, Any]] = []
+    with tempfile.TemporaryDirectory(prefix="karman-sweep-") as tmp:
+        write_files(Path(tmp), vehicle, files)
+        for i, entry in checked:
+            for j, value in enumerate(entry["values"]):
+                problems = _point_problems(vehicle, tmp, {entry["target"]: value}, base)
+                if problems:
+                    loc = ["body", "sweep", "inputs", i, "values", j]
+                    errors.append(field_error(loc, "; ".join(problems)))
+        size = math.prod(len(e["values"]) for _, e in checked)
+        if errors or len(checked) < 2 or size > MAX_CHECKED_POINTS:
+            return errors
+        targets = [e["target"] for _, e in checked]
+        for combo in itertools.product(*(e["values"] for _, e in checked)):
+            point = dict(zip(targets, combo, strict=True))
+            problems = _point_problems(vehicle, tmp, point, base)
+            if problems:
+                msg = f"grid point {point}: " + "; ".join(problems)
+                errors.append(field_error(["body", "sweep", "inputs"], msg))
+                if len(errors) >= MAX_POINT_ERRORS:
+                    break
+    return errors
 
 
 def sweep_config(
@@ -162,14 +264,18 @@ def sweep_config(
             )
         else:
             for k, v in weather.items():
-                if not _number(v) or (k == "wind_speed_mps" and v < 0):
+                if not _number(v):
                     errors.append(field_error(["body", "sweep", "weather", k], "a finite number"))
+                elif _wind_error(k, float(v)):
+                    errors.append(field_error(["body", "sweep", "weather", k], _wind_error(k, v)))
                 else:
                     base_wind[k] = float(v)
     vehicle_dict = dict(vehicle_row.data)
+    mission_loc = None
     if req.mission is not None:
         vehicle_dict["mission"] = req.mission
-    vehicle, _ = validate_vehicle(vehicle_dict, vehicle_row.files)
+        mission_loc = ["body", "mission"]
+    vehicle, _ = validate_vehicle(vehicle_dict, vehicle_row.files, mission_loc=mission_loc)
     inputs = []
     for i, entry in enumerate(entries):
         resolved, errs = _resolve_input(entry, i, vehicle_dict)
@@ -196,6 +302,10 @@ def sweep_config(
         raise unprocessable(
             [field_error(["body", "runs"], f"a sweep flies its {planned} grid points; omit runs")]
         )
+    options = _flight_options(req.flight_options)
+    grid_errors = _grid_errors(inputs, vehicle_dict, vehicle_row.files or {}, options)
+    if grid_errors:
+        raise unprocessable(grid_errors)
     swept_weather = any(i["target"] in WEATHER_TARGETS for i in inputs)
     spec = {"dispersions": [], "weather": base_wind if (swept_weather or weather) else None}
     seed = req.seed if req.seed is not None else secrets.randbits(63)
@@ -206,6 +316,6 @@ def sweep_config(
         "dispersions": spec,
         "mission": req.mission,
         "criteria": mission_dict(vehicle),
-        "flight_options": _flight_options(req.flight_options),
+        "flight_options": options,
     }
     return config, planned, int(seed)

@@ -1,4 +1,4 @@
-"""Re-flying a stored run to produce its trajectory (trajectories are never stored, DESIGN.md §4).
+"""Re-flying a stored run to produce its trajectory (never stored; docs/architecture.md §4.1).
 
 The run is rebuilt exactly as the worker flew it: the campaign's vehicle and frozen spec, the run's
 stored resolved inputs (or its seed and index when it has none yet), the campaign's flight options.
@@ -60,8 +60,10 @@ def refly(run: RunOut, max_points: int) -> dict[str, Any]:
             inputs = RunInputs.from_dict(stored)
         else:
             inputs = resolve_run(spec, ctx.vehicle, ctx.seed, run.index)
-        vehicle = vehicle_from_dict(apply_inputs(ctx.vehicle, inputs), base_dir=ctx.base_dir)
-        env = run_environment(spec, vehicle, inputs, ctx.seed)
+        vehicle = vehicle_from_dict(
+            apply_inputs(ctx.vehicle, inputs), base_dir=ctx.base_dir, confine_files=True
+        )  # the campaign's own files only, as the worker flew it
+        env = run_environment(spec, vehicle, inputs, ctx.seed, confine_files=True)
         result = fly(vehicle, env, flight_options(inputs, vehicle, ctx.options))
     except HTTPException:
         raise

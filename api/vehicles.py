@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from fastapi import APIRouter, Depends, Path, Query, Response
 from sqlalchemy import select
+from sqlalchemy.exc import IntegrityError
 
 from api.auth import read_access, require_token
 from api.errors_http import not_found
@@ -34,25 +35,38 @@ def vehicle_out(row: Vehicle, full: bool = False) -> VehicleOut:
     )
 
 
-def store_vehicle(body: VehicleCreate) -> tuple[Vehicle, bool]:
-    """Validate and store (or find) a vehicle; returns (row, created)."""
+def store_vehicle(body: VehicleCreate) -> tuple[VehicleOut, bool]:
+    """Validate and store (or find) a vehicle; returns (its full view, created).
+
+    The answer is built and rendered inside the transaction, so a row the API could not serve is
+    never committed. Identical uploads racing each other all get the one stored row: the loser of
+    the insert (the unique content hash) rolls back and reads the winner's."""
     vehicle, files = validate_vehicle(body.vehicle, body.files, body.source)
     digest = content_hash(body.vehicle, files)
-    with session_scope(write=True) as s:
-        row = s.scalar(select(Vehicle).where(Vehicle.content_hash == digest))
-        if row is not None:
-            return row, False
-        row = Vehicle(
-            name=str(vehicle.name)[:200],
-            content_hash=digest,
-            data=body.vehicle,
-            files=files,
-            source=body.source,
-            sim_core_version=sim_core_version(),
-        )
-        s.add(row)
-        s.flush()
-        return row, True
+    try:
+        with session_scope(write=True) as s:
+            row = s.scalar(select(Vehicle).where(Vehicle.content_hash == digest))
+            if row is not None:
+                return vehicle_out(row, full=True), False
+            row = Vehicle(
+                name=str(vehicle.name)[:200],
+                content_hash=digest,
+                data=body.vehicle,
+                files=files,
+                source=body.source,
+                sim_core_version=sim_core_version(),
+            )
+            s.add(row)
+            s.flush()
+            out = vehicle_out(row, full=True)
+            out.model_dump_json()  # raises (and rolls back) if the answer cannot be rendered
+            return out, True
+    except IntegrityError:
+        with session_scope() as s:
+            row = s.scalar(select(Vehicle).where(Vehicle.content_hash == digest))
+            if row is None:
+                raise
+            return vehicle_out(row, full=True), False
 
 
 @router.post(
@@ -64,11 +78,13 @@ def store_vehicle(body: VehicleCreate) -> tuple[Vehicle, bool]:
 )
 def create_vehicle(body: VehicleCreate, response: Response) -> VehicleOut:
     """Validate a vehicle file with the flight core (field-level 422 errors) and store it with the
-    data files it refers to. Uploading the same content again returns the stored vehicle (200)."""
-    row, created = store_vehicle(body)
+    data files it refers to. Uploading the same content again (even at the same time) returns the
+    stored vehicle (200). Every string must be valid Unicode without NUL characters, every number
+    finite; nesting and sizes are bounded (422 otherwise)."""
+    out, created = store_vehicle(body)
     if not created:
         response.status_code = 200
-    return vehicle_out(row, full=True)
+    return out
 
 
 @router.get("/vehicles", response_model=list[VehicleOut], dependencies=[Depends(read_access)])

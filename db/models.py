@@ -1,9 +1,10 @@
 """SQLAlchemy 2 models: vehicles, campaigns, runs, qualification snapshots, optimiser proposals.
 
-The database is the source of truth (DESIGN.md §4): one row per flight, summary outputs as typed
-columns (``sim_core.flight.result.SUMMARY_KEYS``), no trajectories (a run is re-flown from its seed
-when one is asked for). Enumerations are plain strings checked by constraints, so the same
-migration runs on SQLite (batch mode) and Postgres without native enum types.
+The database is the source of truth (docs/architecture.md §4.1): one row per flight, summary
+outputs as typed columns (``sim_core.flight.result.SUMMARY_KEYS``), no trajectories (a run is
+re-flown from its seed when one is asked for). Enumerations are plain strings checked by
+constraints, so the same migration runs on SQLite (batch mode) and Postgres without native enum
+types.
 """
 
 from __future__ import annotations
@@ -191,7 +192,7 @@ class Run(Base):
     duration_s: Mapped[float | None] = mapped_column(Float)
     sim_core_version: Mapped[str | None] = mapped_column(String(40))
 
-    # summary outputs (public contract, DESIGN.md §2)
+    # summary outputs (public contract, docs/architecture.md §3.1)
     apogee_m: Mapped[float | None] = mapped_column(Float)
     apogee_msl_m: Mapped[float | None] = mapped_column(Float)
     time_to_apogee_s: Mapped[float | None] = mapped_column(Float)

@@ -2,10 +2,12 @@
 writing them out so a worker anywhere can rebuild the vehicle from the database alone.
 
 A vehicle file names data files by paths relative to itself (the motor's ``.eng``/CSV thrust curve,
-``Mach,Cd`` drag tables, later engine tables). The database keeps their text next to the vehicle
-JSON; :func:`materialize` writes both into ``KARMAN_HOME/cache/vehicles/<hash>/`` once per host
-(atomically, so concurrent workers never see a half-written folder) and returns that folder as the
-vehicle's ``base_dir``.
+``Mach,Cd`` drag tables, a RASAero export, later engine tables). The database keeps their text next
+to the vehicle JSON; :func:`materialize` writes both into ``KARMAN_HOME/cache/vehicles/<hash>/``
+once per host (atomically, so concurrent workers never see a half-written folder) and returns that
+folder as the vehicle's ``base_dir``. Files uploaded with a vehicle that it does not name itself are
+kept too: a campaign's weather options may name them (a site climatology JSON, GRAM profile CSVs),
+and a worker reads nothing but this folder and the shipped package data.
 """
 
 from __future__ import annotations
@@ -23,7 +25,9 @@ from db.settings import get_settings
 #: Extensions of the data files a vehicle may refer to.
 DATA_EXTENSIONS = (".eng", ".rse", ".csv", ".txt", ".dat", ".json")
 #: Keys whose string value is always a file reference.
-FILE_KEYS = ("file", "cd_power_off", "cd_power_on")
+FILE_KEYS = ("file", "cd_power_off", "cd_power_on", "rasaero_csv")
+#: The name :func:`write_files` gives the vehicle file itself.
+VEHICLE_FILE = "vehicle.json"
 
 
 class VehicleFileError(ValueError):
@@ -54,6 +58,20 @@ def referenced_files(data: Any, prefix: str = "") -> dict[str, str]:
     return out
 
 
+def is_file_reference(data: dict, path: str) -> bool:
+    """Whether the vehicle-file ``path`` (a dispersion or sweep target such as ``motor.file``)
+    is a field :func:`referenced_files` collects: such a field cannot take other values, since
+    the stored files are those of its nominal value (and another value could name a file
+    outside the vehicle's folder)."""
+    from sim_core.qualify.paths import PathError, get_path, last_key
+
+    try:
+        value, key = get_path(data, path), last_key(data, path)
+    except (PathError, KeyError, ValueError, TypeError, IndexError):
+        return False
+    return isinstance(value, str) and (key in FILE_KEYS or value.lower().endswith(DATA_EXTENSIONS))
+
+
 def safe_relative(path: str, field: str) -> str:
     """Normalised relative POSIX path; absolute paths and ``..`` (escaping the folder) refused."""
     p = PurePosixPath(path.replace("\\", "/"))
@@ -66,10 +84,13 @@ def safe_relative(path: str, field: str) -> str:
 
 def collect_files(data: dict, uploaded: dict[str, str], library_dirs: list[Path]) -> dict[str, str]:
     """The text of every referenced file: from ``uploaded`` (relative path -> text) or else from
-    the first library folder that has it (the repository's ``vehicles/``). Raises
-    :class:`VehicleFileError` naming the field whose file is missing."""
-    files: dict[str, str] = {}
+    the first library folder that has it (the repository's ``vehicles/``), plus every other
+    uploaded file (weather data a campaign may name). Raises :class:`VehicleFileError` naming
+    the field whose file is missing, or an upload named like the vehicle file itself."""
     given = {safe_relative(k, "files"): v for k, v in uploaded.items()}
+    if VEHICLE_FILE in given:
+        raise VehicleFileError("files", f"{VEHICLE_FILE!r} is the vehicle file's own name")
+    files: dict[str, str] = dict(given)
     for field, rel in referenced_files(data).items():
         rel = safe_relative(rel, field)
         if rel in given:
@@ -77,9 +98,15 @@ def collect_files(data: dict, uploaded: dict[str, str], library_dirs: list[Path]
             continue
         for folder in library_dirs:
             candidate = folder / rel
-            if candidate.is_file():
-                files[rel] = candidate.read_text(encoding="utf-8", errors="replace")
-                break
+            try:
+                if candidate.is_file():
+                    files[rel] = candidate.read_text(encoding="utf-8", errors="replace")
+                    break
+            except OSError as exc:  # e.g. ENAMETOOLONG: the path cannot name a library file
+                name = rel if len(rel) <= 80 else rel[:80] + "…"
+                raise VehicleFileError(
+                    field, f"file {name!r} cannot be read: {exc.strerror or exc}"
+                ) from None
         else:
             raise VehicleFileError(field, f"file {rel!r} was not uploaded (add it to 'files')")
     return files

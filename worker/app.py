@@ -1,6 +1,6 @@
 """The Celery application, configured from the Karman settings.
 
-Reliability settings (DESIGN.md §4, REFERENCES.md §4): late acknowledgement and
+Reliability settings (docs/architecture.md §5.5, docs/references.md §4.2): late acknowledgement and
 reject-on-worker-lost so a chunk whose worker dies is delivered again, prefetch 1 so a worker
 holds no messages it is not executing, results ignored (they go to the runs table), soft/hard time
 limits, and a Redis visibility timeout above the longest chunk. Whatever the broker still loses

@@ -1,4 +1,4 @@
-"""The campaign controller: a task, not a daemon (DESIGN.md §4).
+"""The campaign controller: a task, not a daemon (docs/architecture.md §4.3).
 
 It runs after every chunk, on every beat tick and when a campaign is created, and each time
 decides what comes next from the database alone: create and dispatch the next wave of runs, take

@@ -64,7 +64,7 @@ def summary_columns(summary: dict[str, Any] | None) -> dict[str, Any]:
 def outcome_values(outcome: Any, duration_s: float, version: str) -> dict[str, Any]:
     """Row values of a finished run from a ``sim_core.montecarlo.RunOutcome``: ``done`` when the
     flight ran (success or failure with its reasons), ``error`` with its reason when it raised or
-    produced non-finite values (a failure for qualification, DESIGN.md §4)."""
+    produced non-finite values (a failure for qualification, docs/architecture.md §4.1)."""
     error = None
     if outcome.error is not None:
         error = str(outcome.status)

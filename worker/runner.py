@@ -1,10 +1,10 @@
 """Flying a chunk of runs: claim, fly one by one, record each result idempotently.
 
-Idempotency (DESIGN.md §4): a run row is claimed only while it is ``queued`` or ``running`` with a
-stale heartbeat, and a result is written only while the row is still unfinished, so a chunk
-delivered twice (Redis redelivery, a sweeper re-send, a task re-run after its worker was killed)
-skips runs another delivery finished and never counts a run twice: counts are always derived from
-the one row per (campaign, index).
+Idempotency (docs/architecture.md §5.2): a run row is claimed only while it is ``queued`` or
+``running`` with a stale heartbeat, and a result is written only while the row is still
+unfinished, so a chunk delivered twice (Redis redelivery, a sweeper re-send, a task re-run after
+its worker was killed) skips runs another delivery finished and never counts a run twice: counts
+are always derived from the one row per (campaign, index).
 
 Heartbeats: a thread refreshes the heartbeat of the runs the chunk still holds every
 ``heartbeat_stale_s / 4`` seconds *while* a flight is in the air (the compiled flight core releases
@@ -286,8 +286,18 @@ def _run_values(run: Run, fly: FlyFn, version: str) -> dict:
         inputs, point = split_al(run.inputs)
         extra = (AL_KEY, point)
     t0 = time.perf_counter()
+    # confine_files: the run reads only the campaign's own files (ctx.base_dir) and shipped
+    # sites, whatever its stored or dispersed vehicle and spec name (defence in depth: the API
+    # checked them at creation).
     outcome = fly(
-        ctx.vehicle, ctx.base_dir, spec, ctx.seed, run.index, options=ctx.options, inputs=inputs
+        ctx.vehicle,
+        ctx.base_dir,
+        spec,
+        ctx.seed,
+        run.index,
+        options=ctx.options,
+        inputs=inputs,
+        confine_files=True,
     )
     values = outcome_values(outcome, time.perf_counter() - t0, version)
     if extra is not None:  # keep the grid / chosen point with the run (API, dashboard, controller)

@@ -5,7 +5,7 @@ the verdict (consumer risk, Clopper–Pearson interval; the sequential decision 
 uses the sequential test), 95 % prediction intervals of the summary outputs, the landing ellipses
 with their true coverage, and failure reasons. Statistics use the dispersed runs only (index ≥ 1;
 run 0 is the nominal flight) and only the campaign's own runs (never re-runs); an ``error`` run is
-a failure (conservative, DESIGN.md §4).
+a failure (conservative, docs/architecture.md §4.1).
 """
 
 from __future__ import annotations
