@@ -22,7 +22,7 @@ sys.path.insert(0, str(REPO))
 
 
 def main() -> None:
-    from sim_core.optimize.cli import optimize
+    from sim_core.cli.optimize import optimize
     from sim_core.optimize.evaluate import DESIGN_SPACE, IN, evaluate_design
     from sim_core.optimize.problem import best_evaluation
 

@@ -1,10 +1,11 @@
 """Print and plot the computed normal force and CP against the Arcas Robin wind-tunnel models
-(NASA TN D-4013/D-4014, Mach 0.6–4.63; tests/data/wind_tunnel), for the default model and the
-classical-interference option; then against RASAero II's export of RocketPy's Calisto (another
-code; tests/data/rasaero), coefficients and the flight on the imported table; and the Basic
-Finner's roll damping against Barrowman's theory and the wind tunnel; and the Arcas Robin's
-measured forebody drag and its bodies' normal force at 6–21°. Writes
-var/reports/aero-validation/arcas_robin.png, arcas_robin_drag.png and calisto_rasaero.png.
+(NASA TN D-4013/D-4014, Mach 0.6–4.63), for the default model and the classical-interference
+option; then against RASAero II's export of RocketPy's Calisto (another code), coefficients and
+the flight on the imported table; and the Basic Finner's roll damping against Barrowman's theory
+and the wind tunnel; and the Arcas Robin's measured forebody drag and its bodies' normal force at
+6–21°. Writes
+var/reports/aero-validation/arcas_robin.png, arcas_robin_drag.png and calisto_rasaero.png. The
+data sets are the package data of sim_core.validation (sim_core/validation/data/).
 
     python scripts/validate_aero.py   (or: make validate-aero)
 """
@@ -20,14 +21,15 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from sim_core import fly, load_vehicle  # noqa: E402
-from sim_core.aero.code_comparison import code_comparison_rows, compare_rasaero  # noqa: E402
-from sim_core.aero.drag_validation import (  # noqa: E402
+from sim_core.validation import data_path  # noqa: E402
+from sim_core.validation.code_comparison import code_comparison_rows, compare_rasaero  # noqa: E402
+from sim_core.validation.forebody_drag import (  # noqa: E402
     compare_forebody_drag,
     forebody_drag_curve,
     forebody_drag_rows,
 )
-from sim_core.aero.high_alpha_validation import compare_high_alpha, high_alpha_rows  # noqa: E402
-from sim_core.aero.validation import (  # noqa: E402
+from sim_core.validation.high_alpha import compare_high_alpha, high_alpha_rows  # noqa: E402
+from sim_core.validation.wind_tunnel import (  # noqa: E402
     compare_fins_off,
     compare_flared_cone,
     compare_roll_damping,
@@ -40,8 +42,7 @@ from sim_core.aero.validation import (  # noqa: E402
 )
 
 ROOT = Path(__file__).resolve().parents[1]
-DATA = ROOT / "tests" / "data" / "wind_tunnel" / "arcas_robin.json"
-RASAERO = ROOT / "tests" / "data" / "rasaero"
+DATA = data_path("wind_tunnel/arcas_robin.json")
 MODELS = {
     "default (Pitts interference, body lift)": {},
     "classical 1 + r/(s+r) interference": {"interference": "barrowman"},
@@ -104,7 +105,7 @@ def main() -> None:
 def drag(out: Path) -> None:
     """The Arcas Robin models' measured forebody axial force against the model's forebody drag,
     fins on and off: the table and var/reports/aero-validation/arcas_robin_drag.png."""
-    data = ROOT / "tests" / "data" / "wind_tunnel" / "arcas_robin_drag.json"
+    data = data_path("wind_tunnel/arcas_robin_drag.json")
     print("\n== Arcas Robin forebody drag at zero incidence (base excluded), tunnel vs model")
     points = compare_forebody_drag(data)
     print("\n".join(forebody_drag_rows(points)))
@@ -142,7 +143,7 @@ def drag(out: Path) -> None:
 def high_alpha() -> None:
     """The Arcas Robin bodies' measured C_N at 6–21° (fins off) against the model, with
     Jorgensen's body lift and with Galejs's fixed K = 1.1."""
-    data = ROOT / "tests" / "data" / "wind_tunnel" / "arcas_robin_high_alpha.json"
+    data = data_path("wind_tunnel/arcas_robin_high_alpha.json")
     for label, aero in (("Jorgensen (default)", None), ("Galejs K = 1.1", {"crossflow_k": 1.1})):
         print(f"\n== Arcas Robin bodies (fins off) at 6-21 deg, Mach 1.5-4.63, body lift {label}")
         print("\n".join(high_alpha_rows(compare_high_alpha(data, aero))))
@@ -151,7 +152,7 @@ def high_alpha() -> None:
 def bodies() -> None:
     """NACA TN 3527's cone- and ogive-cylinders: the body model against tunnel and method."""
     print("\n== NACA TN 3527 bodies, Mach 3.00-6.28 (CNa error %, CP difference in calibers)")
-    points = compare_tn3527(ROOT / "tests" / "data" / "wind_tunnel" / "tn_3527_bodies.json")
+    points = compare_tn3527(data_path("wind_tunnel/tn_3527_bodies.json"))
     print("\n".join(tn3527_rows(points)))
 
 
@@ -159,7 +160,7 @@ def flared_cone() -> None:
     """NASA TN D-4865's flared cone (Model 2): CNα and CP, tunnel against model."""
     print("\n== TN D-4865 Model 2, blunted cone + 18.5° flare (CP in base diameters from the tip)")
     print("Mach  CNa meas CNa model    err  CP meas CP model  dCP")
-    data = ROOT / "tests" / "data" / "wind_tunnel" / "tn_d_4865_flared_cone.json"
+    data = data_path("wind_tunnel/tn_d_4865_flared_cone.json")
     for p in compare_flared_cone(data):
         d = p.diameter_m
         print(
@@ -173,15 +174,13 @@ def roll() -> None:
     """The Basic Finner's roll damping against Barrowman's theory value and the wind tunnel."""
     print("\n== Basic Finner roll damping C_lp (Barrowman 1967 Fig. 5-7)")
     print("Mach  reference        ref   model    err")
-    for p in compare_roll_damping(
-        ROOT / "tests" / "data" / "wind_tunnel" / "basic_finner_roll.json"
-    ):
+    for p in compare_roll_damping(data_path("wind_tunnel/basic_finner_roll.json")):
         print(f"{p.mach:4.2f}  {p.kind:12s} {p.reference:7.2f} {p.model:7.2f} {p.error:+6.1%}")
 
 
 def calisto(out: Path) -> None:
     """Calisto against RASAero II: the coefficient table per model, the plot, the two flights."""
-    export, vehicle = RASAERO / "calisto-rasaero-ii.csv", RASAERO / "calisto.json"
+    export, vehicle = data_path("rasaero/calisto-rasaero-ii.csv"), data_path("rasaero/calisto.json")
     # the linear coefficients do not see the body lift, so that variant is left out here
     labels = list(MODELS)[:2]
     models = {**{k: MODELS[k] for k in labels}, "default, smooth surface": {"surface_roughness": 0}}
@@ -215,7 +214,7 @@ def calisto(out: Path) -> None:
     print(f"\nplot: {out / 'calisto_rasaero.png'}")
     print("\n== Calisto flights (US76, no wind)")
     for name in ("calisto.json", "calisto-rasaero-imported.json"):
-        s = fly(load_vehicle(RASAERO / name)).summary
+        s = fly(load_vehicle(data_path(f"rasaero/{name}"))).summary
         print(
             f"{name:32s} apogee {s['apogee_m']:8.1f} m  max Mach {s['max_mach']:.3f}"
             f"  min stability {s['min_stability_cal']:.2f} cal"

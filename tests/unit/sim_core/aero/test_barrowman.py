@@ -19,7 +19,7 @@ from sim_core.aero.barrowman import (
     roll_forcing,
 )
 from sim_core.aero.interference import roll_damping_factor, roll_forcing_factor
-from sim_core.aero.validation import aero_only_vehicle
+from sim_core.validation.wind_tunnel import aero_only_vehicle
 from sim_core.vehicle import load_vehicle
 
 IN = 0.0254

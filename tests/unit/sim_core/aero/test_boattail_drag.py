@@ -1,22 +1,19 @@
-"""Supersonic boattail pressure drag against measured boattails (tests/data/wind_tunnel/
-boattail_drag.json). The model's afterbody pressures are inviscid (second-order shock-expansion);
-on these very boattails the reports' exact inviscid solution (method of characteristics) read
-18–20 % above the measurement, the boundary layer softening the expansion. So the model is
-checked to read high by about that much, for every length and area ratio, not to match."""
+"""Supersonic boattail pressure drag against measured boattails (data set
+``wind_tunnel/boattail_drag.json``). The model's afterbody pressures are inviscid (second-order
+shock-expansion); on these very boattails the reports' exact inviscid solution (method of
+characteristics) read 18–20 % above the measurement, the boundary layer softening the expansion.
+So the model is checked to read high by about that much, for every length and area ratio, not to
+match."""
 
 import json
-from pathlib import Path
 
 import pytest
 
 from sim_core.aero.drag import drag_breakdown
-from sim_core.aero.validation import aero_only_vehicle
+from sim_core.validation import data_path
+from sim_core.validation.wind_tunnel import aero_only_vehicle
 
-DATA = json.loads(
-    (
-        Path(__file__).resolve().parents[3] / "data" / "wind_tunnel" / "boattail_drag.json"
-    ).read_text()
-)
+DATA = json.loads(data_path("wind_tunnel/boattail_drag.json").read_text())
 D = 0.1
 
 

@@ -19,7 +19,7 @@ from sim_core.aero.drag import (
     stagnation_pressure_coefficient,
     turbulent_cf,
 )
-from sim_core.aero.validation import aero_only_vehicle
+from sim_core.validation.wind_tunnel import aero_only_vehicle
 from sim_core.vehicle import load_vehicle
 
 IN = 0.0254

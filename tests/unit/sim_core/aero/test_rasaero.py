@@ -1,12 +1,11 @@
 """RASAero II "Aero Plots" CSV import: round trip through a file written in the documented layout
 (docs/references.md §1.6), header matching, unit conversion, row selection and error messages."""
 
-from pathlib import Path
-
 import numpy as np
 import pytest
 
 from sim_core.aero.rasaero import HEADER, INCH, read_rasaero_csv, write_rasaero_csv
+from sim_core.validation import data_path
 
 MACH = np.array([0.1, 0.5, 0.9, 1.2, 2.0, 3.5])
 CNA = np.array([9.1, 9.4, 10.8, 11.9, 8.2, 6.0])
@@ -86,12 +85,12 @@ def test_missing_column_and_bad_values_are_reported_with_file_and_line(tmp_path,
         read_rasaero_csv(tmp_path / "absent.csv")
 
 
-REAL_EXPORT = Path(__file__).resolve().parents[3] / "data" / "rasaero" / "calisto-rasaero-ii.csv"
+REAL_EXPORT = data_path("rasaero/calisto-rasaero-ii.csv")
 
 
 def test_a_real_rasaero_ii_export_is_read_at_zero_incidence_in_si_units():
-    """Rows of RASAero II's own export of Calisto (tests/data/rasaero/README.md): 45 Mach numbers
-    at α = 0 and 25 of them again at α = 2°; the reader keeps the α = 0 rows."""
+    """Rows of RASAero II's own export of Calisto (sim_core/validation/data/rasaero/README.md):
+    45 Mach numbers at α = 0 and 25 of them again at α = 2°; the reader keeps the α = 0 rows."""
     t = read_rasaero_csv(REAL_EXPORT)
     assert t.mach.size == 45 and t.mach[0] == 0.01 and t.mach[-1] == 2.2
     assert t.cn_alpha[t.mach == 0.5][0] == pytest.approx(6.09012647597463, rel=1e-12)

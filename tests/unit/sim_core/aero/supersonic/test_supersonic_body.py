@@ -11,7 +11,7 @@ import pytest
 from sim_core.aero.compressible import taylor_maccoll
 from sim_core.aero.supersonic.body import _body_supersonic, body_outline, body_supersonic
 from sim_core.aero.supersonic.cone import cone_at_incidence
-from sim_core.aero.validation import aero_only_vehicle
+from sim_core.validation.wind_tunnel import aero_only_vehicle
 
 D = 0.1  # body diameter of the test bodies [m]
 

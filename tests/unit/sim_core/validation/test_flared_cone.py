@@ -1,15 +1,15 @@
 """A flared body of revolution against the wind tunnel: NASA TN D-4865's Model 2, a blunted 2.75°
-cone with an 18.5° flare, Mach 1.50–4.63 (tests/data/wind_tunnel/tn_d_4865_flared_cone.json).
+cone with an 18.5° flare, Mach 1.50–4.63 (data set
+``wind_tunnel/tn_d_4865_flared_cone.json``).
 It exercises the custom nose profile with a blunt tip, a cone and a flare in the supersonic
 shock-expansion body model. The bounds are the measured differences with a small margin."""
 
-from pathlib import Path
-
 import pytest
 
-from sim_core.aero.validation import compare_flared_cone
+from sim_core.validation import data_path
+from sim_core.validation.wind_tunnel import compare_flared_cone
 
-DATA = Path(__file__).resolve().parents[3] / "data" / "wind_tunnel" / "tn_d_4865_flared_cone.json"
+DATA = data_path("wind_tunnel/tn_d_4865_flared_cone.json")
 
 
 @pytest.fixture(scope="module")

@@ -1,21 +1,19 @@
 """The computed coefficients against another code's: RASAero II's export of RocketPy's Calisto
-(tests/data/rasaero). RASAero II implements the Rogers modified Barrowman method, so with the
+(data set ``rasaero/``). RASAero II implements the Rogers modified Barrowman method, so with the
 classical interference factor the two Barrowman implementations must agree where compressibility
 is negligible; elsewhere the bounds are the measured differences with a small margin, so a change
 that moves the model away from RASAero fails. The reference values are the export's own rows."""
-
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 from sim_core import fly
-from sim_core.aero.code_comparison import compare_rasaero, read_reference
+from sim_core.validation import data_path
+from sim_core.validation.code_comparison import compare_rasaero, read_reference
 from sim_core.vehicle import load_vehicle
 
-DATA = Path(__file__).resolve().parents[3] / "data" / "rasaero"
-EXPORT = DATA / "calisto-rasaero-ii.csv"
-VEHICLE = DATA / "calisto.json"
+EXPORT = data_path("rasaero/calisto-rasaero-ii.csv")
+VEHICLE = data_path("rasaero/calisto.json")
 
 
 @pytest.fixture(scope="module")
@@ -82,7 +80,7 @@ def test_drag_agrees_with_rasaero_on_a_smooth_surface():
 
 def test_calisto_flies_on_the_imported_table_close_to_the_computed_model():
     computed = fly(load_vehicle(VEHICLE))
-    imported = fly(load_vehicle(DATA / "calisto-rasaero-imported.json"))
+    imported = fly(load_vehicle(data_path("rasaero/calisto-rasaero-imported.json")))
     assert computed.ok and imported.ok
     a, b = computed.summary["apogee_m"], imported.summary["apogee_m"]
     # measured: 2922 m computed (20 µm roughness) vs 3091 m on RASAero's drag, −5.5 %

@@ -1,14 +1,14 @@
-"""Normal force at 6–21° incidence (sim_core.aero.high_alpha_validation) against the Arcas Robin
-bodies' measured C_N (NASA TN D-4014, fins off, Mach 1.5–4.63; tests/data/wind_tunnel)."""
-
-from pathlib import Path
+"""Normal force at 6–21° incidence (sim_core.validation.high_alpha) against the Arcas Robin
+bodies' measured C_N (NASA TN D-4014, fins off, Mach 1.5–4.63; data set
+``wind_tunnel/arcas_robin_high_alpha.json``)."""
 
 import numpy as np
 import pytest
 
-from sim_core.aero.high_alpha_validation import compare_high_alpha, high_alpha_rows
+from sim_core.validation import data_path
+from sim_core.validation.high_alpha import compare_high_alpha, high_alpha_rows
 
-DATA = Path(__file__).resolve().parents[3] / "data" / "wind_tunnel" / "arcas_robin_high_alpha.json"
+DATA = data_path("wind_tunnel/arcas_robin_high_alpha.json")
 
 
 @pytest.fixture(scope="module")

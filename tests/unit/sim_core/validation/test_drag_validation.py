@@ -1,19 +1,19 @@
-"""Zero-lift forebody drag (sim_core.aero.drag_validation) against the Arcas Robin wind-tunnel
-models' measured axial force (NASA TN D-4013/D-4014; tests/data/wind_tunnel)."""
+"""Zero-lift forebody drag (sim_core.validation.forebody_drag) against the Arcas Robin
+wind-tunnel models' measured axial force (NASA TN D-4013/D-4014; data set
+``wind_tunnel/arcas_robin_drag.json``)."""
 
 import json
-from pathlib import Path
 
 import pytest
 
-from sim_core.aero.drag_validation import (
+from sim_core.validation import data_path
+from sim_core.validation.forebody_drag import (
     compare_forebody_drag,
     fin_drag_increments,
     forebody_drag_rows,
 )
 
-DATA = Path(__file__).resolve().parents[3] / "data" / "wind_tunnel"
-DRAG = DATA / "arcas_robin_drag.json"
+DRAG = data_path("wind_tunnel/arcas_robin_drag.json")
 
 
 @pytest.fixture(scope="module")
@@ -25,7 +25,7 @@ def test_drag_data_pairs_fins_on_and_off_at_the_normal_force_data_mach_numbers()
     # The drag readings come from the same reports and Mach numbers as the normal-force ones:
     # a transcription slip (a missing or misplaced row) shows up as a mismatch.
     drag = json.loads(DRAG.read_text())["configurations"]
-    cn = json.loads((DATA / "arcas_robin.json").read_text())["configurations"]
+    cn = json.loads(data_path("wind_tunnel/arcas_robin.json").read_text())["configurations"]
     for name, conf in drag.items():
         on = sorted(r[0] for r in conf["rows"] if r[1] == "on")
         off = sorted(r[0] for r in conf["rows"] if r[1] == "off")

@@ -15,8 +15,8 @@ import time
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from pathlib import Path
 
-from .evaluate import DESIGN_SPACE, IN, evaluate_design
-from .problem import Evaluation, best_evaluation, evaluate_safely
+from ..optimize.evaluate import DESIGN_SPACE, IN, evaluate_design
+from ..optimize.problem import Evaluation, best_evaluation, evaluate_safely
 
 
 def _evaluate(design: dict) -> Evaluation:
@@ -27,7 +27,7 @@ def default_options(method: str):
     """Optimiser options for the penalised rocket problem: BO models log(objective − offset),
     whose curvature jump at an active constraint a stationary Gaussian process handles better."""
     if method == "bayes":
-        from .bayes import BayesOptions
+        from ..optimize.bayes import BayesOptions
 
         return BayesOptions(transform="log")
     return None
@@ -43,7 +43,7 @@ def optimize(
     history: list[Evaluation] | None = None,
 ) -> list[Evaluation]:
     """Run ``budget`` evaluations with ``workers`` in flight; returns the full history."""
-    from .driver import METHODS
+    from ..optimize.driver import METHODS
 
     proposer = METHODS[method]
     options = default_options(method)
@@ -118,10 +118,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         help="branch and bound on nominal pipe outer diameters",
     )
     p.add_argument("--json", metavar="PATH", help="write the history as JSON")
-    p.set_defaults(func=_run)
 
 
-def _run(args: argparse.Namespace) -> int:
+def run(args: argparse.Namespace) -> int:
     from .. import load_vehicle
 
     load_vehicle(args.vehicle)  # a bad reference file is one clear error
@@ -131,7 +130,7 @@ def _run(args: argparse.Namespace) -> int:
     best = best_evaluation(hist)
     rows = [("Initial", initial), ("Optimized", best)]
     if args.discrete_od and best is not None:
-        from .branch_bound import NOMINAL_OD_M, branch_and_bound
+        from ..optimize.branch_bound import NOMINAL_OD_M, branch_and_bound
 
         ods = tuple(NOMINAL_OD_M)
         bb = branch_and_bound(

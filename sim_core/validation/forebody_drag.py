@@ -1,6 +1,6 @@
 """Zero-lift drag against wind-tunnel measurement: the Arcas Robin models' forebody axial force.
 
-The data (``tests/data/wind_tunnel/arcas_robin_drag.json``): NASA TN D-4013 (Mach 0.6–1.2) and
+The data (``data_path("wind_tunnel/arcas_robin_drag.json")``): NASA TN D-4013 (Mach 0.6–1.2) and
 TN D-4014 (Mach 1.5–4.63), both half-scale Arcas Robin bodies (short and long), fins on and off,
 at α = 0 and the tunnels' 9.84·10⁶ per metre with transition fixed by grit. The reports give the
 *forebody* axial force — the base's share removed (TN D-4013's C_A,corr; TN D-4014's C_A less
@@ -20,8 +20,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .drag import drag_breakdown
-from .validation import _vehicle
+from ..aero.drag import drag_breakdown
+from .wind_tunnel import _vehicle
 
 __all__ = [
     "ForebodyDragPoint",

@@ -1,13 +1,13 @@
 """Roll damping of the Basic Finner against Barrowman's printed theory value and the wind-tunnel
-measurements he compared it with (tests/data/wind_tunnel/basic_finner_roll.json)."""
-
-from pathlib import Path
+measurements he compared it with (data set
+``wind_tunnel/basic_finner_roll.json``)."""
 
 import pytest
 
-from sim_core.aero.validation import compare_roll_damping
+from sim_core.validation import data_path
+from sim_core.validation.wind_tunnel import compare_roll_damping
 
-DATA = Path(__file__).resolve().parents[3] / "data" / "wind_tunnel" / "basic_finner_roll.json"
+DATA = data_path("wind_tunnel/basic_finner_roll.json")
 
 
 @pytest.mark.parametrize("interference", ["pitts", "barrowman"])

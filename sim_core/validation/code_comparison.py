@@ -3,7 +3,7 @@
 RASAero II (Rogers & Cooper) implements the Rogers modified Barrowman method: the reference the
 thesis (Rose 2021 §4.1) imported its coefficients from. Its export is a code's output, not a
 measurement, so this is a cross-check of two implementations, the wind-tunnel comparison
-(validation.py) being the test against reality.
+(wind_tunnel.py) being the test against reality.
 
 The export's linear (potential) normal-force slope is its ``CN Potential`` over α at the smallest
 α > 0 it lists at that Mach number (2° here); ``CNalpha (0 to 4 deg) (per rad)`` is not used for
@@ -69,7 +69,7 @@ class _Reference:
 
 def read_reference(path: str | Path) -> list[_Reference]:
     """The export's linear coefficients per Mach number (module docstring), in SI."""
-    from .rasaero import column_key, read_export
+    from ..aero.rasaero import column_key, read_export
 
     _, index, rows = read_export(path)
     cols = {name: index[column_key(name)] for name in _COLUMNS}
@@ -99,9 +99,9 @@ def compare_rasaero(
 ) -> list[CodePoint]:
     """Every Mach number of the export against the computed model of the vehicle file
     (``aerodynamics`` entries override its block, e.g. ``{"interference": "barrowman"}``)."""
+    from ..aero import coefficients
+    from ..aero.drag import drag_coefficient
     from ..vehicle import vehicle_from_dict
-    from . import coefficients
-    from .drag import drag_coefficient
 
     vehicle_path = Path(vehicle_path)
     raw = json.loads(vehicle_path.read_text())

@@ -1,8 +1,8 @@
 """Normal force at large incidence against wind-tunnel measurement: the Arcas Robin bodies.
 
-The data (``tests/data/wind_tunnel/arcas_robin_high_alpha.json``): NASA TN D-4014's fins-off
+The data (``data_path("wind_tunnel/arcas_robin_high_alpha.json")``): NASA TN D-4014's fins-off
 normal force of the short and long Arcas Robin bodies at 6–21° incidence, Mach 1.5–4.63. Where
-the linear comparisons (validation.py) fit slopes over ±4°, here the model's C_N(α) itself is
+the linear comparisons (wind_tunnel.py) fit slopes over ±4°, here the model's C_N(α) itself is
 compared point by point: the linear shock-expansion normal force plus the body's viscous
 cross-flow lift (crossflow.py, Jorgensen's η·C_dn(M sin α)·(A_plan/A_ref)·sin²α), most of the
 normal force above about 10°.
@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .validation import _vehicle
+from .wind_tunnel import _vehicle
 
 __all__ = ["HighAlphaPoint", "compare_high_alpha", "high_alpha_rows"]
 
@@ -45,7 +45,7 @@ def compare_high_alpha(
     """Every measured point against the model's C_N at the same Mach number and incidence;
     ``aerodynamics`` entries override the vehicle files' aerodynamics block (for example
     ``{"crossflow_k": 1.1}`` for Galejs's fixed factor)."""
-    from . import coefficients
+    from ..aero import coefficients
 
     path = Path(data_path)
     data = json.loads(path.read_text())

@@ -21,16 +21,13 @@ from pathlib import Path
 
 import numpy as np
 
-from .climatology import Climatology, ClimatologyError, LaunchWindow, load_climatology
-from .gram import GramFormatError, load_profile_database
-from .stochastic import draw_weather, generate, weather_seed_for_run
+from ..atmosphere.climatology import Climatology, ClimatologyError, LaunchWindow, load_climatology
+from ..atmosphere.gram import GramFormatError, load_profile_database
+from ..atmosphere.stochastic import draw_weather, generate, weather_seed_for_run
 
 
-def build_parser(parser: argparse.ArgumentParser | None = None) -> argparse.ArgumentParser:
-    """The ``weather`` arguments (on ``parser`` when given, for use as a sub-command)."""
-    p = parser or argparse.ArgumentParser(
-        prog="python -m sim_core weather", description=__doc__.splitlines()[0]
-    )
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    """Arguments of ``python -m sim_core weather``."""
     p.add_argument("source", help="site climatology JSON (or shipped site name) or profile CSV")
     p.add_argument("--samples", type=int, default=100, help="number of profiles (default 100)")
     p.add_argument("--seed", type=int, default=1, help="campaign seed (default 1)")
@@ -41,13 +38,6 @@ def build_parser(parser: argparse.ArgumentParser | None = None) -> argparse.Argu
     p.add_argument("--plot", type=Path, help="PNG plot path (default: the CSV path with .png)")
     p.add_argument("--no-plot", action="store_true", help="do not draw the plot")
     p.add_argument("--max-altitude-km", type=float, default=None, help="plot up to this altitude")
-    return p
-
-
-def add_arguments(parser: argparse.ArgumentParser) -> None:
-    """Register the ``weather`` arguments on a sub-command parser (``sim_core.cli`` pattern)."""
-    build_parser(parser)
-    parser.set_defaults(func=run)
 
 
 def _window(args: argparse.Namespace) -> LaunchWindow | None:
@@ -167,12 +157,3 @@ def run(args: argparse.Namespace) -> int:
         print(f"weather: error: {exc}", file=sys.stderr)
         return 2
     return 0
-
-
-def main(argv: list[str] | None = None) -> int:
-    """Entry point, e.g. ``main(["SITE.json", "--samples", "100", "--csv", "out.csv"])``."""
-    return run(build_parser().parse_args(argv))
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())

@@ -1,7 +1,7 @@
 """Comparison of the computed coefficients with wind-tunnel measurements (normal force and CP;
 roll damping, :func:`compare_roll_damping`; a flared body, :func:`compare_flared_cone`).
 
-A data set (JSON, e.g. ``tests/data/wind_tunnel/arcas_robin.json``) gives, per model
+A data set (JSON, e.g. ``data_path("wind_tunnel/arcas_robin.json")``) gives, per model
 configuration, a vehicle file, the body length, C_N against α at each Mach number and the measured
 centre of pressure in percent of the length. The measured normal-force slope is the least-squares
 line through the (α, C_N) points (intercept free: tunnel flow angularity and model asymmetry shift
@@ -91,7 +91,7 @@ def model_curve(
     """The model's CNα [1/rad] and CP [% of length] of one configuration on any Mach grid, reduced
     like :func:`compare_wind_tunnel` over the α points ``alpha_deg`` (the tunnel's span): the
     continuous curve between the tunnel's Mach numbers, transonic bridge included."""
-    from . import coefficients
+    from ..aero import coefficients
 
     path = Path(data_path)
     conf = json.loads(path.read_text())["configurations"][configuration]
@@ -107,7 +107,7 @@ def compare_wind_tunnel(
 ) -> list[WindTunnelPoint]:
     """Every (configuration, Mach) of the data set against the model; ``aerodynamics`` entries
     override the vehicle files' ``aerodynamics`` block (e.g. ``{"interference": "barrowman"}``)."""
-    from . import coefficients
+    from ..aero import coefficients
 
     path = Path(data_path)
     data = json.loads(path.read_text())
@@ -176,7 +176,7 @@ def compare_fins_off(data_path: str | Path, aerodynamics: dict | None = None) ->
     tunnel against model, each slope fitted at the tunnel's own α points (as
     :func:`compare_wind_tunnel`). It tells whether a CNα error lies in the body or in the fins and
     their interference."""
-    from . import coefficients
+    from ..aero import coefficients
 
     path = Path(data_path)
     data = json.loads(path.read_text())
@@ -257,8 +257,9 @@ def aero_only_vehicle(
     with the placeholder motor, masses and rail the vehicle schema asks for. None of them enters
     the aerodynamic coefficients."""
     from ..vehicle import vehicle_from_dict
+    from . import data_path
 
-    motor = Path(__file__).resolve().parents[2] / "vehicles" / "motors" / "Cesaroni_M1670.eng"
+    motor = data_path("motors/Cesaroni_M1670.eng")
     raw = {
         "name": name,
         "components": components,
@@ -320,9 +321,9 @@ def _finner_vehicle(geometry: dict, aerodynamics: dict | None):  # noqa: ANN202
 def compare_roll_damping(
     data_path: str | Path, aerodynamics: dict | None = None
 ) -> list[RollDampingPoint]:
-    """The Basic Finner's C_lp (``tests/data/wind_tunnel/basic_finner_roll.json``): Barrowman's
+    """The Basic Finner's C_lp (``data_path("wind_tunnel/basic_finner_roll.json")``): Barrowman's
     printed theory value and the wind-tunnel points against the model."""
-    from . import coefficients
+    from ..aero import coefficients
 
     data = json.loads(Path(data_path).read_text())
     vehicle = _finner_vehicle(data["geometry_calibers"], aerodynamics)
@@ -402,9 +403,9 @@ def _flared_cone_vehicle(g: dict, aerodynamics: dict | None):  # noqa: ANN202
 
 
 def compare_flared_cone(data_path: str | Path, aerodynamics: dict | None = None) -> list[BodyPoint]:
-    """TN D-4865's flared cone (``tests/data/wind_tunnel/tn_d_4865_flared_cone.json``) against
+    """TN D-4865's flared cone (``data_path("wind_tunnel/tn_d_4865_flared_cone.json")``) against
     the model at every Mach number, over the tunnel's α points up to 8° (the linear range)."""
-    from . import coefficients
+    from ..aero import coefficients
 
     data = json.loads(Path(data_path).read_text())
     g = data["geometry_base_diameters"]
@@ -451,11 +452,11 @@ class ShockExpansionPoint:
 
 
 def compare_tn3527(data_path: str | Path) -> list[ShockExpansionPoint]:
-    """Every row of ``tests/data/wind_tunnel/tn_3527_bodies.json`` (cone- and tangent-ogive-
+    """Every row of ``data_path("wind_tunnel/tn_3527_bodies.json")`` (cone- and tangent-ogive-
     cylinders of nose fineness 3, 5 and 7 with 0–10 diameters of cylinder, Mach 3.00–6.28)
     against the model's linear CNα and CP (the measurement is the α = 0 intercept, so no body
     lift enters). Each body is built once, its coefficients read at all four Mach numbers."""
-    from . import coefficients
+    from ..aero import coefficients
 
     data = json.loads(Path(data_path).read_text())
     errors = {float(k): tuple(v) for k, v in data["experiment_max_error"].items()}

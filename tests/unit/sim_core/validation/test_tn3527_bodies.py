@@ -1,7 +1,7 @@
-"""The supersonic body model against NACA TN 3527's tables (tests/data/wind_tunnel/
-tn_3527_bodies.json): cone- and tangent-ogive-cylinders of nose fineness 3, 5 and 7 with 0–10
-diameters of cylinder, Mach 3.00–6.28, each with the report's own second-order shock-expansion
-value and its wind-tunnel measurement (α = 0 intercepts, so no body lift enters).
+"""The supersonic body model against NACA TN 3527's tables (data set
+``wind_tunnel/tn_3527_bodies.json``): cone- and tangent-ogive-cylinders of nose fineness 3, 5 and
+7 with 0–10 diameters of cylinder, Mach 3.00–6.28, each with the report's own second-order
+shock-expansion value and its wind-tunnel measurement (α = 0 intercepts, so no body lift enters).
 
 Measured (printed by ``make validate-aero``): against the 120 measurements CNα −8.1 … +8.8 %
 (rms 3.3 %), 97.5 % of them within the report's estimated measurement error; CP −0.20 … +0.33
@@ -12,14 +12,13 @@ tunnel there). Not explained: in that block alone both of the report's columns p
 model is smooth in both. Against the report's method (144 values) CNα −4.2 … +4.7 %, CP
 −0.18 … +0.26 caliber outside that block. The bounds are those figures with a small margin."""
 
-from pathlib import Path
-
 import numpy as np
 import pytest
 
-from sim_core.aero.validation import compare_tn3527
+from sim_core.validation import data_path
+from sim_core.validation.wind_tunnel import compare_tn3527
 
-DATA = Path(__file__).resolve().parents[3] / "data" / "wind_tunnel" / "tn_3527_bodies.json"
+DATA = data_path("wind_tunnel/tn_3527_bodies.json")
 
 
 @pytest.fixture(scope="module")

@@ -1,6 +1,6 @@
 """The computed normal force and centre of pressure against wind-tunnel measurements of a finned
 sounding rocket from Mach 0.6 to 4.63: NASA's half-scale Arcas Robin models (TN D-4013 and
-TN D-4014, 1967; short and long body), tests/data/wind_tunnel/arcas_robin.json.
+TN D-4014, 1967; short and long body), data set ``wind_tunnel/arcas_robin.json``.
 
 The issue's aim is Barrowman's own ±10 % over the whole range. Measured (printed by
 ``make validate-aero``): the default model (Pitts K_W(B) + K_B(W) interference, cross-flow body
@@ -16,9 +16,10 @@ plot readings (C_N ±0.01–0.02, CP ±0.3–0.6 % of length), far below these e
 import numpy as np
 import pytest
 
-from sim_core.aero.validation import compare_wind_tunnel
+from sim_core.validation import data_path
+from sim_core.validation.wind_tunnel import compare_wind_tunnel
 
-DATA = "tests/data/wind_tunnel/arcas_robin.json"
+DATA = data_path("wind_tunnel/arcas_robin.json")
 
 
 @pytest.fixture(scope="module")
@@ -113,14 +114,14 @@ def test_crossflow_body_lift_moves_the_cp_forward_towards_the_tunnel(default, li
 
 @pytest.fixture(scope="module")
 def split_default():
-    from sim_core.aero.validation import compare_fins_off
+    from sim_core.validation.wind_tunnel import compare_fins_off
 
     return compare_fins_off(DATA)
 
 
 @pytest.fixture(scope="module")
 def split_classical():
-    from sim_core.aero.validation import compare_fins_off
+    from sim_core.validation.wind_tunnel import compare_fins_off
 
     return compare_fins_off(DATA, {"interference": "barrowman"})
 
@@ -172,7 +173,7 @@ def test_model_curve_is_the_tables_reduction_between_the_tunnel_points(default):
     import json
     from pathlib import Path
 
-    from sim_core.aero.validation import model_curve
+    from sim_core.validation.wind_tunnel import model_curve
 
     conf = json.loads(Path(DATA).read_text())["configurations"]["short"]
     alpha = tuple(a for a, _ in conf["cn"]["2.3"])

@@ -18,11 +18,13 @@ from pathlib import Path
 
 import numpy as np
 
+#: Outputs whose 95 % prediction interval the terminal summary prints, in this order.
+PRINTED_INTERVALS = ("steady_of_ratio", "max_q_pa", "apogee_m", "apogee_msl_m", "max_mach")
 CHUNK = 16  # runs per task: amortises process messaging, small enough for a smooth progress bar
 
 
 def _fly_chunk(args: tuple) -> list[dict]:
-    from .montecarlo import run_flight
+    from ..montecarlo import run_flight
 
     vehicle_dict, base_dir, spec, seed, indices = args
     return [run_flight(vehicle_dict, base_dir, spec, seed, i).to_dict() for i in indices]
@@ -39,9 +41,9 @@ def run_campaign(
 ) -> list[dict]:
     """Fly runs 0..``runs`` and return their outcome dicts in index order. With ``sequential``
     the campaign stops at the first wave whose SPRT decision is final."""
-    from .montecarlo import default_spec, spec_from
-    from .qualify.risk import Requirement
-    from .qualify.sequential import default_plan, sequential_decision
+    from ..montecarlo import default_spec, spec_from
+    from ..qualify.risk import Requirement
+    from ..qualify.sequential import default_plan, sequential_decision
 
     path = Path(vehicle_path)
     vehicle_dict = json.loads(path.read_text())
@@ -127,11 +129,11 @@ def write_csv(results: list[dict], path: str | Path) -> None:
 
 def report(results: list[dict], vehicle_dict: dict, sequential: bool) -> dict:
     """The qualification snapshot (run 0 excluded) plus sensitivities, as printed."""
-    from .qualify.risk import Outcome, Requirement
-    from .qualify.sampling import RunInputs, feature_matrix
-    from .qualify.sensitivity import sensitivity_table
-    from .qualify.sequential import default_plan
-    from .qualify.snapshot import qualification_snapshot
+    from ..qualify.risk import Outcome, Requirement
+    from ..qualify.sampling import RunInputs, feature_matrix
+    from ..qualify.sensitivity import sensitivity_table
+    from ..qualify.sequential import default_plan
+    from ..qualify.snapshot import qualification_snapshot
 
     mission = vehicle_dict.get("mission") or {}
     req = Requirement.from_mission(mission)
@@ -160,33 +162,38 @@ def report(results: list[dict], vehicle_dict: dict, sequential: bool) -> dict:
 
 def _print(snap: dict) -> None:
     v = snap["verdict"]
-    cp = snap["clopper_pearson"]
-    req = snap["requirement"]
+    req = v["requirement"]
+    p_hat = "n/a" if v["p_hat"] is None else f"{v['p_hat']:.4f}"
     print(
         f"\nruns {snap['runs']}  failures {snap['failures']}  (simulation errors "
-        f"{snap['sim_errors']})  p̂ = {snap['p_hat']:.4f}"
+        f"{snap['errors']})  p̂ = {p_hat}"
     )
     print(
         f"requirement: {100 * req['reliability']:.3f} % reliability, consumer risk ≤ "
         f"{100 * req['consumer_risk']:.1f} %"
     )
     print(
-        f"consumer risk β = {snap['consumer_risk']:.4g}; failure probability "
-        f"{100 * cp['confidence']:.0f} % Clopper–Pearson [{cp['low']:.4f}, {cp['high']:.4f}]"
+        f"consumer risk β = {v['consumer_risk']:.4g}; failure probability "
+        f"95 % Clopper–Pearson [{v['ci_low']:.4f}, {v['ci_high']:.4f}]"
     )
-    print(f"verdict: {snap['status'].upper()} — {v.get('reason', '')}")
+    print(f"verdict: {v['status'].upper()} — {v.get('reason', '')}")
     reasons = {k: n for k, n in snap["failure_reasons"].items() if n}
     if reasons:
         print("failure reasons: " + ", ".join(f"{k} {n}" for k, n in reasons.items()))
     print("95 % prediction intervals for a future run:")
-    for key, pi in snap["prediction_intervals"].items():
-        if pi["low"] is not None:
-            print(f"  {key:<20} [{pi['low']:,.4g}, {pi['high']:,.4g}]  (mean {pi['mean']:,.4g})")
-    for e in (snap.get("landing") or {}).get("ellipses", []):
-        label = e.get("label") or e.get("name") or ""
+    # The snapshot has intervals of every output (the dashboard's); the terminal shows the few a
+    # designer reads first, in a fixed order.
+    for key in PRINTED_INTERVALS:
+        iv = snap["intervals"].get(key)
+        if iv is not None and iv["pi95_low"] is not None:
+            print(
+                f"  {key:<20} [{iv['pi95_low']:,.4g}, {iv['pi95_high']:,.4g}]  "
+                f"(mean {iv['mean']:,.4g})"
+            )
+    for e in snap["landing_ellipses"]:
         print(
-            f"  landing ellipse {label}: semi-axes {e.get('semi_major_m', 0):,.0f} × "
-            f"{e.get('semi_minor_m', 0):,.0f} m"
+            f"  landing ellipse {e['label']}: semi-axes {e['semi_major_m']:,.0f} × "
+            f"{e['semi_minor_m']:,.0f} m"
         )
     sens = [row for row in snap.get("sensitivity", []) if row["method"] == "spearman"]
     if sens:
@@ -213,11 +220,10 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--sequential", action="store_true", help="stop early by Wald's SPRT")
     p.add_argument("--csv", default="mc_results.csv", help="results CSV path")
     p.add_argument("--json", metavar="PATH", help="also write the qualification snapshot")
-    p.set_defaults(func=_run)
 
 
-def _run(args: argparse.Namespace) -> int:
-    from . import load_vehicle
+def run(args: argparse.Namespace) -> int:
+    from .. import load_vehicle
 
     load_vehicle(args.vehicle)  # validate up front: a bad file is one clear error, not N
     if args.runs < 1:

@@ -32,18 +32,18 @@ def aero_rows(vehicle, machs: list[float], altitude_m: float | None = None) -> l
     """One dict per Mach number with the keys of ``COLUMNS`` (and ``sources``)."""
     import numpy as np
 
-    from .aero import coefficients
-    from .aero.tables import _nozzle_exit_diameter
+    from ..aero import coefficients
+    from ..aero.tables import _nozzle_exit_diameter
 
     a = vehicle.aerodynamics
     ras = None
     if a.rasaero_csv:
-        from .aero.rasaero import read_rasaero_csv
+        from ..aero.rasaero import read_rasaero_csv
 
         ras = read_rasaero_csv(Path(vehicle.base_dir) / a.rasaero_csv)
     csv_off = csv_on = None
     if a.source("cd") == "csv":
-        from .aero.tables import read_cd_csv
+        from ..aero.tables import read_cd_csv
 
         csv_off = read_cd_csv(Path(vehicle.base_dir) / a.cd_power_off)
         csv_on = read_cd_csv(Path(vehicle.base_dir) / a.cd_power_on) if a.cd_power_on else None
@@ -77,9 +77,9 @@ def aero_rows(vehicle, machs: list[float], altitude_m: float | None = None) -> l
     return rows
 
 
-def cmd_aero(args: argparse.Namespace) -> int:
+def run(args: argparse.Namespace) -> int:
     """Print the coefficient table; write it to ``--csv`` if asked."""
-    from .vehicle import load_vehicle
+    from ..vehicle import load_vehicle
 
     vehicle = load_vehicle(args.vehicle)
     machs = sorted(args.mach) if args.mach else list(DEFAULT_MACH)
@@ -91,7 +91,7 @@ def cmd_aero(args: argparse.Namespace) -> int:
     sources = ", ".join(f"{k} {a.source(k)}" for k in ("cn_alpha", "cp", "cd"))
     alt = "sea level" if args.altitude is None else f"{args.altitude:g} m"
     print(f"{vehicle.name} — d_ref {vehicle.reference_diameter_m:.4f} m, {alt} ({sources})")
-    from .aero.crossflow import body_crossflow, crossflow_factor
+    from ..aero.crossflow import body_crossflow, crossflow_factor
 
     interference = {"pitts": "Pitts K_W(B) + K_B(W)", "barrowman": "classical 1 + r/(s + r)"}
     k = "Jorgensen eta*C_dn at M sin(alpha) = 0" if a.crossflow_k is None else "file's crossflow_k"
@@ -136,4 +136,3 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="altitude for the Reynolds number [m] (default: sea-level standard)",
     )
     parser.add_argument("--csv", metavar="PATH", help="also write the table to a CSV file")
-    parser.set_defaults(func=cmd_aero)
