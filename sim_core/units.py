@@ -12,8 +12,11 @@ from typing import Any
 
 from pydantic import BeforeValidator
 
-# Conversion factors to SI, grouped by dimension. Exact where the unit is defined exactly
-# (inch = 0.0254 m, pound = 0.45359237 kg, lbf = pound × 9.80665 m/s², psi = lbf/in²).
+# The project's one table of conversion factors to SI, grouped by dimension (dispersion specs,
+# sim_core.qualify.units, and the API's sweep units read it rather than keep their own). Each is
+# its definition (NIST SP 811, Appendix B) to double precision: inch = 0.0254 m, foot = 0.3048 m,
+# pound = 0.45359237 kg, lbf = pound × 9.80665 m/s², psi = lbf/in², knot = 1852 m/h;
+# tests/unit/sim_core/test_units.py checks every factor against its definition.
 _LB = 0.45359237
 _LBF = _LB * 9.80665
 _IN = 0.0254

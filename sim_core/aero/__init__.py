@@ -14,7 +14,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:  # pragma: no cover
-    from ..vehicle import Vehicle
+    from ..vehicle.schema import Vehicle
 
 __all__ = ["AeroCoefficients", "coefficients", "reynolds_per_metre"]
 

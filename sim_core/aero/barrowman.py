@@ -64,7 +64,7 @@ from .geometry import body_radius, fin_planform, nose_radius
 from .interference import k_body_wing, k_wing_body, radius_ratio, roll_factors
 
 if TYPE_CHECKING:  # pragma: no cover
-    from ..vehicle import FinSet, Nose, Transition, Vehicle
+    from ..vehicle.schema import FinSet, Nose, Transition, Vehicle
 
 __all__ = [
     "TRANSONIC_LIMIT_MACH",

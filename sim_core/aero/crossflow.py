@@ -50,7 +50,7 @@ from numpy.typing import ArrayLike
 from .geometry import body_radius
 
 if TYPE_CHECKING:  # pragma: no cover
-    from ..vehicle import Vehicle
+    from ..vehicle.schema import Vehicle
 
 __all__ = [
     "CROSSFLOW_DRAG",

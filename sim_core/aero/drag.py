@@ -62,10 +62,10 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .barrowman import cached_per_vehicle, nose_outline
-from .geometry import fin_planform, nose_radius, shell_properties
+from .geometry import body_radius, fin_planform, nose_radius, shell_properties
 
 if TYPE_CHECKING:  # pragma: no cover
-    from ..vehicle import Vehicle
+    from ..vehicle.schema import Vehicle
 
 __all__ = [
     "RE_CRIT",
@@ -260,7 +260,7 @@ def _geometry(vehicle: Vehicle) -> _Geometry:
                 )
             )
     length = vehicle.length_m
-    r_end = float(vehicle.radius_at(length))
+    r_end = float(body_radius(vehicle, length))
     return _Geometry(
         a_ref,
         length,
@@ -323,7 +323,6 @@ def _fin_edges(g: _Geometry, m: Array, cb: Array, cp0: Array) -> tuple[Array, Ar
 def _pressure_sup(vehicle: Vehicle, g: _Geometry, m: Array) -> Array:
     """Supersonic pressure terms: shock-expansion nose and transitions, Busemann fin thickness
     drag, blunt edges and base by the laws of the module docstring."""
-    from .geometry import body_radius
     from .supersonic import body_supersonic, fin_supersonic
 
     cb = base_drag_coefficient(m)

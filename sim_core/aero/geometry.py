@@ -18,7 +18,9 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 if TYPE_CHECKING:  # pragma: no cover
-    from ..vehicle import Nose, Vehicle
+    # Annotations only: importing the schema at run time would first run
+    # sim_core/vehicle/__init__.py, whose loader imports the checks that import this module.
+    from ..vehicle.schema import Nose, Vehicle
 
 
 def nose_radius(nose: Nose, x: np.ndarray | float) -> np.ndarray:

@@ -22,7 +22,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 if TYPE_CHECKING:  # pragma: no cover
-    from ..vehicle import Vehicle
+    from ..vehicle.schema import Vehicle
 
 MACH_STEP = 0.05
 MACH_MAX = 6.0

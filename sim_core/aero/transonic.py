@@ -44,7 +44,7 @@ from .barrowman import TRANSONIC_LIMIT_MACH, cached_per_vehicle
 if TYPE_CHECKING:  # pragma: no cover
     from collections.abc import Callable
 
-    from ..vehicle import Vehicle
+    from ..vehicle.schema import Vehicle
 
 __all__ = [
     "M_HI",

@@ -15,10 +15,13 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..aero.geometry import fin_planform, profile, shell_properties
+from ..aero.geometry import body_radius, fin_planform, profile, shell_properties
+from ..propulsion.engine import N_ENGINE_STATES, engine_arrays, liquid_mass_properties
 
 if TYPE_CHECKING:  # pragma: no cover
-    from ..vehicle import Vehicle
+    # Annotations only: importing the schema at run time would first run
+    # sim_core/vehicle/__init__.py, whose loader imports the checks that import this module.
+    from ..vehicle.schema import Vehicle
 
 
 @dataclass(frozen=True)
@@ -61,7 +64,7 @@ def structure_parts(vehicle: Vehicle) -> list[_Part]:
             continue
         if c.type == "fins":
             pl = fin_planform(c)
-            r_body = float(vehicle.radius_at(x0 + 0.5 * c.root_chord))
+            r_body = float(body_radius(vehicle, x0 + 0.5 * c.root_chord))
             xc = x0 + (c.cg if c.cg is not None else pl["x_c"])
             y = r_body + pl["y_c"]
             # Fins spread evenly around the axis: each lateral axis sees half the radial spread.
@@ -142,8 +145,6 @@ def mass_properties(vehicle: Vehicle, propellant_kg: np.ndarray) -> np.ndarray:
 
 
 def _liquid_properties(vehicle: Vehicle, full: bool) -> MassProperties:
-    from ..propulsion.engine import N_ENGINE_STATES, engine_arrays, liquid_mass_properties
-
     dry = dry_mass_properties(vehicle)
     arrays = engine_arrays(vehicle.engine, dry.mass_kg, dry.cg_m, dry.ixx, dry.iyy)
     y = np.zeros(13 + N_ENGINE_STATES)

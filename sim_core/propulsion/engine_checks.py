@@ -8,10 +8,14 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
+from ..aero.geometry import body_radius
+from .cea import _check_propellant
 from .tanks import tank_volume
 
 if TYPE_CHECKING:  # pragma: no cover
-    from ..vehicle import Vehicle
+    # Annotations only: importing the schema at run time would first run
+    # sim_core/vehicle/__init__.py, whose loader imports the checks that import this module.
+    from ..vehicle.schema import Vehicle
 
 
 def check_engine(vehicle: Vehicle) -> list[tuple[str, str]]:
@@ -50,7 +54,7 @@ def check_engine(vehicle: Vehicle) -> list[tuple[str, str]]:
                     f"the tank ends at {bottom:.3f} m, behind the aft end ({length:.3f} m)",
                 )
             )
-        r_body = float(vehicle.radius_at(0.5 * (top + bottom)))
+        r_body = float(body_radius(vehicle, 0.5 * (top + bottom)))
         if t.inner_diameter / 2 > r_body + 1e-9:
             errors.append(
                 (
@@ -86,14 +90,10 @@ def check_engine(vehicle: Vehicle) -> list[tuple[str, str]]:
             )
         )
     try:
-        from .cea import _check_propellant
-
         _check_propellant(e.propellants.oxidizer, "oxidizer")
     except ValueError as exc:
         errors.append(("engine.propellants.oxidizer", str(exc)))
     try:
-        from .cea import _check_propellant
-
         _check_propellant(e.propellants.fuel, "fuel")
     except ValueError as exc:
         errors.append(("engine.propellants.fuel", str(exc)))

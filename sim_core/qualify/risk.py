@@ -6,10 +6,10 @@ whose failure rate is exactly the largest acceptable one would have shown as few
 observed. A design qualifies at a single look when β ≤ β_max. All sums go through
 ``scipy.stats.binom`` (exact for any N).
 
-The mission block of a vehicle file (plain dict; every key optional)::
+The mission block of a vehicle file (every key optional)::
 
     "mission": {
-        "min_apogee_m": 100000,          # m or a quantity ("100 km"); null: no apogee check
+        "min_apogee_m": 100000,          # m or a length ("100 km"); null: no apogee check
         "apogee_reference": "msl",       # "msl" (summary apogee_msl_m) or "ground" (apogee_m)
         "max_q_pa": 150000,              # over_q when summary max_q_pa exceeds it
         "min_stability_cal": 1.5,        # unstable when summary min_stability_cal is below it
@@ -19,15 +19,19 @@ The mission block of a vehicle file (plain dict; every key optional)::
         "consumer_risk": 0.10,           #   "requirement": "nasa" for 99.865 % at 10 %
     }
 
-Without a block the criteria are the thesis's: apogee at or above the Kármán line (100 km above mean
-sea level), no engine fault; the requirement is 95 % reliability with at most 10 % consumer risk.
+It has one model and one parser, the vehicle schema's ``Mission`` (:mod:`sim_core.vehicle.schema`):
+:class:`MissionCriteria` is that model, :class:`LandingZone` its zone, and
+``MissionCriteria.from_mission`` validates a block given as a dict. A key left out, or a vehicle
+without a block, takes the thesis mission: apogee at or above the Kármán line
+(:data:`KARMAN_LINE_M`, 100 km above mean sea level), no engine fault; the requirement is 95 %
+reliability with at most 10 % consumer risk.
 
 Every limit is a finite number in a physical range (an apogee limit of Infinity fails every run,
 one of 1e-320 reliability qualifies anything): the requirement's reliability lies in
 :data:`RELIABILITY_RANGE` and its consumer risk in :data:`CONSUMER_RISK_RANGE` (inclusive; the
-vehicle schema's mission block and the service's request model use the same constants), the apogee
-limit in (0, 1e7] m, max q in (0, 1e9] Pa, the stability margin in [-100, 100] calibers, the
-landing zone's centre within ±1e7 m and its radius in (0, 1e7] m (:mod:`sim_core.limits`).
+service's request model uses the same constants), the apogee limit in (0, 1e7] m, max q in
+(0, 1e9] Pa, the stability margin in [-100, 100] calibers, the landing zone's centre within
+±1e7 m and its radius in (0, 1e7] m (:mod:`sim_core.limits`).
 """
 
 from __future__ import annotations
@@ -39,14 +43,8 @@ from typing import Any
 
 from scipy import special, stats
 
-from sim_core.limits import (
-    CONSUMER_RISK_RANGE,
-    MAX_DISTANCE_M,
-    MAX_PRESSURE_PA,
-    MAX_STABILITY_CAL,
-    RELIABILITY_RANGE,
-)
-from sim_core.qualify.units import UnitError, parse_quantity
+from sim_core.limits import CONSUMER_RISK_RANGE, RELIABILITY_RANGE
+from sim_core.vehicle.schema import KARMAN_LINE_M, OTHER_MISSION_KEYS, LandingZone, Mission
 
 __all__ = [
     "CONSUMER_RISK_RANGE",
@@ -67,11 +65,12 @@ __all__ = [
     "verdict",
 ]
 
-KARMAN_LINE_M = 100_000.0
 FAILURE_REASONS = ("apogee_short", "unstable", "over_q", "outside_zone", "engine", "sim_error")
-_REQUIREMENT_KEYS = {"reliability", "consumer_risk", "requirement"}
-#: Mission-block keys that are not success criteria (ignored here, accepted by the strict parser).
-OTHER_MISSION_KEYS: tuple[str, ...] = ("name", "description")
+
+#: The success criteria of a run: the vehicle schema's validated mission block (one model, one
+#: parser, one set of defaults). ``MissionCriteria()`` is the thesis mission;
+#: ``MissionCriteria.from_mission(block, strict)`` validates a block given as a dict.
+MissionCriteria = Mission
 
 
 def _in_range(where: str, value: Any, low: float, high: float, open_low: bool = False) -> None:
@@ -187,15 +186,15 @@ class Requirement:
         return cls(reliability=0.99865, consumer_risk=0.10)
 
     @classmethod
-    def from_mission(cls, mission: dict[str, Any] | None) -> Requirement:
-        """From a mission block (``reliability``/``consumer_risk`` or ``requirement: "nasa"``)."""
-        mission = mission or {}
-        base = cls.nasa() if mission.get("requirement") == "nasa" else cls()
-        if mission.get("requirement") not in (None, "nasa", "thesis"):
-            raise ValueError(f"mission.requirement: unknown {mission['requirement']!r}")
+    def from_mission(cls, mission: Mission | dict[str, Any] | None) -> Requirement:
+        """From a mission block (``reliability``/``consumer_risk`` or ``requirement: "nasa"``;
+        each left out or null takes the named requirement's, default the thesis's), validated
+        by ``Mission.from_mission`` (keys other than the mission's are ignored)."""
+        m = Mission.from_mission(mission, strict=False)
+        base = cls.nasa() if m.requirement == "nasa" else cls()
         return cls(
-            reliability=mission.get("reliability", base.reliability),
-            consumer_risk=mission.get("consumer_risk", base.consumer_risk),
+            reliability=base.reliability if m.reliability is None else m.reliability,
+            consumer_risk=base.consumer_risk if m.consumer_risk is None else m.consumer_risk,
         )
 
     def to_dict(self) -> dict[str, float]:
@@ -273,94 +272,8 @@ def verdict(
 
 
 # --------------------------------------------------------------------------- mission criteria
-@dataclass(frozen=True)
-class LandingZone:
-    """Circular landing zone in the launch-site East-North frame (m)."""
-
-    east_m: float
-    north_m: float
-    radius_m: float
-
-
-@dataclass(frozen=True)
-class MissionCriteria:
-    """Success criteria; a None limit is not checked (see the module docstring for the block)."""
-
-    min_apogee_m: float | None = KARMAN_LINE_M
-    apogee_reference: str = "msl"
-    max_q_pa: float | None = None
-    min_stability_cal: float | None = None
-    landing_zone: LandingZone | None = None
-    engine_fault_fails: bool = True
-
-    def __post_init__(self) -> None:
-        if self.apogee_reference not in ("msl", "ground"):
-            raise ValueError("mission.apogee_reference must be 'msl' or 'ground'")
-        if self.min_apogee_m is not None:
-            _in_range("mission.min_apogee_m", self.min_apogee_m, 0.0, MAX_DISTANCE_M, True)
-        if self.max_q_pa is not None:
-            _in_range("mission.max_q_pa", self.max_q_pa, 0.0, MAX_PRESSURE_PA, True)
-        if self.min_stability_cal is not None:
-            _in_range(
-                "mission.min_stability_cal",
-                self.min_stability_cal,
-                -MAX_STABILITY_CAL,
-                MAX_STABILITY_CAL,
-            )
-        z = self.landing_zone
-        if z is not None:
-            _in_range("mission.landing_zone.east_m", z.east_m, -MAX_DISTANCE_M, MAX_DISTANCE_M)
-            _in_range("mission.landing_zone.north_m", z.north_m, -MAX_DISTANCE_M, MAX_DISTANCE_M)
-            _in_range("mission.landing_zone.radius_m", z.radius_m, 0.0, MAX_DISTANCE_M, True)
-
-    @classmethod
-    def from_mission(cls, mission: dict[str, Any] | None, strict: bool = True) -> MissionCriteria:
-        """Parse a vehicle's mission block (quantities such as ``"100 km"`` are accepted).
-
-        ``strict``: unknown keys raise ``ValueError`` — a misspelt limit must not silently switch
-        a criterion off. Keys other modules keep in the block belong in :data:`OTHER_MISSION_KEYS`.
-        """
-        mission = dict(mission or {})
-        known = {f for f in cls.__dataclass_fields__} | _REQUIREMENT_KEYS | set(OTHER_MISSION_KEYS)
-        unknown = sorted(set(mission) - known)
-        if strict and unknown:
-            raise ValueError(f"mission: unknown key(s) {unknown} (known: {sorted(known)})")
-
-        def quantity(key: str) -> float | None:
-            if key not in mission:
-                return getattr(cls, key)
-            value = mission[key]
-            try:
-                return None if value is None else parse_quantity(value)[0]
-            except UnitError as exc:
-                raise ValueError(f"mission.{key}: {exc}") from None
-
-        zone = mission.get("landing_zone")
-        if zone is not None:
-            try:
-                zone = LandingZone(
-                    *(parse_quantity(zone[k])[0] for k in LandingZone.__annotations__)
-                )
-            except (KeyError, TypeError) as exc:
-                raise ValueError("mission.landing_zone needs east_m, north_m, radius_m") from exc
-            except UnitError as exc:
-                raise ValueError(f"mission.landing_zone: {exc}") from None
-        return cls(
-            min_apogee_m=quantity("min_apogee_m"),
-            apogee_reference=mission.get("apogee_reference", "msl"),
-            max_q_pa=quantity("max_q_pa"),
-            min_stability_cal=quantity("min_stability_cal"),
-            landing_zone=zone,
-            engine_fault_fails=bool(mission.get("engine_fault_fails", True)),
-        )
-
-    def to_dict(self) -> dict[str, Any]:
-        return asdict(self)
-
-
 def _criteria(criteria: MissionCriteria | dict[str, Any] | None) -> MissionCriteria:
-    if isinstance(criteria, MissionCriteria):
-        return criteria
+    """The criteria as given, or a mission block dict (or None: the thesis mission) parsed."""
     return MissionCriteria.from_mission(criteria)
 
 

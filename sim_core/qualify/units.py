@@ -1,4 +1,4 @@
-"""Small unit table for dispersion specs and vehicle-file values.
+"""The project's unit table (:mod:`sim_core.units`) as dispersion specs read and write values.
 
 Vehicle files hold SI numbers or strings with an explicit unit suffix (``"12 in"``, ``"350 psi"``,
 docs/architecture.md §7). The qualification package needs to read such values, perturb them in SI

@@ -68,7 +68,7 @@ from .gas import _G1, GAMMA, Array, _bend, inverse_prandtl_meyer_rad, prandtl_me
 from .linear import crossflow_loading
 
 if TYPE_CHECKING:  # pragma: no cover
-    from ...vehicle import Vehicle
+    from ...vehicle.schema import Vehicle
 
 __all__ = ["BodySupersonic", "body_outline", "body_supersonic"]
 

@@ -38,7 +38,7 @@ from ..compressible import busemann
 from .gas import _G1, GAMMA, Array
 
 if TYPE_CHECKING:  # pragma: no cover
-    from ...vehicle import FinSet
+    from ...vehicle.schema import FinSet
 
 __all__ = [
     "FinSupersonic",

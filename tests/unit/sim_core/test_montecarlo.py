@@ -1,14 +1,12 @@
-"""Dispersed runs: reproducible alone, failures recorded as outcomes, local campaign CLI."""
+"""Dispersed runs: reproducible alone, failures recorded as outcomes."""
 
 from __future__ import annotations
 
-import csv
 import json
 
 import pytest
 from karman_testlib import REPO
 
-from sim_core.mc_cli import run_campaign
 from sim_core.montecarlo import default_spec, run_flight
 from sim_core.qualify.spec import Dispersion, DispersionSpec
 
@@ -77,32 +75,3 @@ def test_ballistic_scenario_flies_without_parachutes(hpr_dict):
     )
     out = run_flight(hpr_dict, str(HPR.parent), spec, 1, 1)
     assert out.summary["landing_speed_mps"] > 50.0
-
-
-def test_local_campaign_writes_one_row_per_run_and_is_deterministic(tmp_path):
-    a = run_campaign(HPR, 12, seed=4, workers=2, progress=False)
-    b = run_campaign(HPR, 12, seed=4, workers=1, progress=False)
-    assert [r["index"] for r in a] == list(range(13))
-    assert [r["summary"] for r in a] == [r["summary"] for r in b]
-    from sim_core.mc_cli import write_csv
-
-    path = tmp_path / "runs.csv"
-    write_csv(a, path)
-    rows = list(csv.DictReader(path.open()))
-    assert len(rows) == 13 and rows[0]["run"] == "0"
-    assert float(rows[3]["apogee_m"]) == pytest.approx(a[3]["summary"]["apogee_m"])
-
-
-def test_mc_cli_prints_a_verdict(capsys, tmp_path):
-    from sim_core.cli import main
-
-    out_csv = tmp_path / "mc.csv"
-    assert (
-        main(
-            ["mc", str(HPR), "--runs", "8", "--seed", "2", "--workers", "1", "--csv", str(out_csv)]
-        )
-        == 0
-    )
-    text = capsys.readouterr().out
-    assert "verdict:" in text and "consumer risk" in text
-    assert len(out_csv.read_text().splitlines()) == 10

@@ -15,6 +15,7 @@ from karman_testlib import BASE_VEHICLE, REPO
 
 from sim_core import VehicleError, load_vehicle, vehicle_from_dict
 from sim_core.units import UnitError, to_si
+from sim_core.validation import data_path
 
 
 def _errors(data: dict, base: Path) -> dict[str, str]:
@@ -107,13 +108,13 @@ def test_shipped_vehicles_are_within_the_ranges(name: str) -> None:
     "path",
     sorted(
         p
-        for folder in ("tests/data/wind_tunnel", "tests/data/rasaero")
-        for p in (REPO / folder).glob("*.json")
+        for folder in ("wind_tunnel", "rasaero")
+        for p in data_path(folder).glob("*.json")
         if "components" in json.loads(p.read_text())
     ),
     ids=lambda p: p.name,
 )
-def test_test_vehicles_are_within_the_ranges(path: Path) -> None:
+def test_validation_vehicles_are_within_the_ranges(path: Path) -> None:
     load_vehicle(path)
 
 

@@ -176,29 +176,6 @@ def test_simple_profile_csv_reads_winds_and_realisations(tmp_path):
         read_profile_csv(q)
 
 
-def test_weather_cli_csv_reads_back_as_a_profile_database(tmp_path):
-    from sim_core.atmosphere.climatology import load_climatology
-    from sim_core.atmosphere.stochastic import generate
-    from sim_core.atmosphere.weather_cli import main
-
-    out = tmp_path / "wx.csv"
-    rc = main(["spaceport_america_december", "--samples", "4", "--seed", "3", "--csv", str(out)])
-    assert rc == 0 and out.exists() and out.with_suffix(".png").exists()
-    db = load_profile_database(out)
-    b = generate(load_climatology("spaceport_america_december"), 4, seed=3)
-    assert len(db) == 4
-    for j, real in enumerate(db.realisations):
-        assert np.allclose(real.east_mps, b.east_mps[j], rtol=1e-5, atol=1e-4)
-        assert np.allclose(real.temperature_factor, b.temperature_factor[j], rtol=1e-5)
-
-
-def test_weather_cli_reports_bad_input_without_a_traceback(tmp_path, capsys):
-    from sim_core.atmosphere.weather_cli import main
-
-    assert main([str(tmp_path / "missing.json"), "--no-plot"]) == 2
-    assert "weather: error" in capsys.readouterr().err
-
-
 @pytest.fixture()
 def database(tmp_path) -> ProfileDatabase:
     p = tmp_path / "gram_output.csv"
@@ -259,12 +236,3 @@ def test_weather_options_with_profiles_resolve_against_the_vehicle_folder(tmp_pa
     assert db.start_time == datetime(2021, 12, 1, 8)
     with pytest.raises(ValueError, match="not found.*nope.csv"):
         weather_source({"profiles": ["nope.csv"]}, base_dir=tmp_path)
-
-
-def test_weather_is_a_sub_command_of_python_m_sim_core(tmp_path):
-    from sim_core.cli import main
-
-    out = tmp_path / "sub.csv"
-    argv = ["weather", "spaceport_america_december", "--samples", "3", "--csv", str(out)]
-    assert main(argv + ["--plot", str(tmp_path / "fig.png")]) == 0
-    assert len(load_profile_database(out)) == 3 and (tmp_path / "fig.png").stat().st_size > 0

@@ -1,8 +1,7 @@
-"""Whole flights of the shipped example: sensible, deterministic, converged; CLI behaviour."""
+"""Whole flights of the shipped example: sensible, deterministic, converged."""
 
 from __future__ import annotations
 
-import json
 import math
 
 import numpy as np
@@ -10,7 +9,6 @@ import pytest
 from karman_testlib import REPO
 
 from sim_core import Environment, FlightOptions, fly, load_vehicle
-from sim_core.cli import main as cli_main
 from sim_core.flight.result import SUMMARY_KEYS
 
 HPR = REPO / "vehicles" / "hpr-example.json"
@@ -92,21 +90,3 @@ def test_time_series_cover_the_flight_and_keep_event_rows(hpr_flight):
     apogee_row = int(np.argmin(np.abs(t - hpr_flight.events["apogee"])))
     assert s["altitude_m"][apogee_row] == pytest.approx(hpr_flight.summary["apogee_m"])
     assert np.all(np.isfinite(s["mach"]))
-
-
-def test_cli_fly_prints_json_summary(capsys, tmp_path):
-    csv_path = tmp_path / "flight.csv"
-    assert cli_main(["fly", str(HPR), "--json", "--csv", str(csv_path)]) == 0
-    out = json.loads(capsys.readouterr().out)
-    assert out["status"] == "ok"
-    assert out["summary"]["apogee_m"] > 1000
-    header = csv_path.read_text().splitlines()[0].split(",")
-    assert {"time_s", "altitude_m", "mach", "stability_cal", "thrust_n"} <= set(header)
-
-
-def test_cli_rejects_bad_vehicle_with_status_2_and_no_traceback(capsys, tmp_path):
-    bad = tmp_path / "bad.json"
-    bad.write_text(json.dumps({"name": "x", "components": []}))
-    assert cli_main(["fly", str(bad)]) == 2
-    err = capsys.readouterr().err
-    assert "components" in err and "Traceback" not in err

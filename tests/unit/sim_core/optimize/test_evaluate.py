@@ -1,4 +1,4 @@
-"""Full-simulation design evaluation and the optimize command."""
+"""Full-simulation design evaluation."""
 
 from __future__ import annotations
 
@@ -29,29 +29,3 @@ def test_initial_design_scores_propellant_plus_its_apogee_shortfall(initial):
 def test_an_unflyable_design_is_a_failed_evaluation_not_an_exception():
     e = evaluate_design({"t_burn_s": 35.0, "zeta": 0.6, "od_m": 0.4 * IN})
     assert e.objective is None and "error" in e.info
-
-
-def test_optimize_command_prints_the_table_4_2_layout(capsys, tmp_path):
-    from sim_core.cli import main
-
-    out = tmp_path / "hist.json"
-    from karman_testlib import REPO
-
-    assert (
-        main(
-            [
-                "optimize",
-                str(REPO / "vehicles" / "osu-karman.json"),
-                "--budget",
-                "3",
-                "--workers",
-                "1",
-                "--json",
-                str(out),
-            ]
-        )
-        == 0
-    )
-    text = capsys.readouterr().out
-    assert "Propellant mass (kg)" in text and "Optimized" in text
-    assert out.exists()

@@ -1,4 +1,4 @@
-"""Vehicle file schema (pydantic), loading and validation.
+"""Vehicle-file schema: the pydantic models of a vehicle file and :class:`VehicleError`.
 
 A vehicle file is JSON. Components are listed from the nose; nose, body tubes and transitions
 stack end to end, fin sets attach at a station (root leading edge, metres aft of the nose tip;
@@ -6,23 +6,21 @@ default: trailing edge flush with the aft end). Lengths, masses, pressures and f
 a unit suffix (``"12 in"``, ``"350 psi"``, ``"1500 lbf"``); bare numbers are SI. Angles are in
 degrees in fields whose name ends in ``_deg``.
 
-Bad input raises :class:`VehicleError`, whose message names every offending field with its
-value (``components[3].span: must be > 0 (got -0.1)``). Every number must be finite (NaN and
-±Infinity are refused, also as unit strings such as ``"1e309 m"``) and within a physical range
-(:mod:`sim_core.limits`: masses up to 1e6 kg, vehicle lengths up to 1 km, pressures up to 1 GPa,
-parachute drag areas up to 1e4 m² and inflation lags up to 60 s…): out-of-range values are
-typing slips or probes, and flown they would give verdicts that mean nothing.
+Every number must be finite (NaN and ±Infinity are refused, also as unit strings such as
+``"1e309 m"``) and within a physical range (:mod:`sim_core.limits`: masses up to 1e6 kg, vehicle
+lengths up to 1 km, pressures up to 1 GPa, parachute drag areas up to 1e4 m² and inflation lags
+up to 60 s…): out-of-range values are typing slips or probes, and flown they would give verdicts
+that mean nothing. The models check one field or one block at a time (and the body outline's
+continuity); the checks that need mass properties or engine physics are in
+:mod:`sim_core.vehicle.checks`, reading files and the whole load in :mod:`sim_core.vehicle.load`.
 
-With ``confine_files`` (the service) the files a vehicle names (motor curve, drag and RASAero
-tables) must be files inside its own folder, so a stored or dispersed vehicle cannot make a
-worker read anything else on its machine.
+The mission block (:class:`Mission`) is also the success criteria and default requirement of a
+Monte Carlo campaign (``sim_core.qualify.risk.MissionCriteria`` is this model).
 """
 
 from __future__ import annotations
 
-import json
 import math
-from pathlib import Path
 from typing import Annotated, Any, Literal
 
 from pydantic import (
@@ -33,11 +31,9 @@ from pydantic import (
     model_validator,
 )
 
-from . import limits as lim
-from .files import VEHICLE_FILE_MAX_BYTES, FileReadError, confined_file, read_text_bounded
-from .propulsion.engine_file import LiquidEngine
-from .propulsion.motor import MotorFileError, ThrustCurve, read_thrust_curve
-from .units import si_field
+from .. import limits as lim
+from ..propulsion.engine_file import LiquidEngine
+from ..units import si_field
 
 
 class VehicleError(ValueError):
@@ -287,6 +283,13 @@ class Site(_Model):
     elevation: Annotated[float, si_field("length"), Field(ge=-500, le=8000)] = 0.0
 
 
+#: The Kármán line [m above mean sea level]: the thesis mission's apogee, the default minimum.
+KARMAN_LINE_M = 100_000.0
+#: Keys a mission block may carry that are neither criteria nor requirement: ignored by
+#: :meth:`Mission.from_mission` (a vehicle file's own block refuses them as unknown fields).
+OTHER_MISSION_KEYS: tuple[str, ...] = ("name", "description")
+
+
 class LandingZone(_Model):
     """Circular landing zone centred east/north of the pad [m]."""
 
@@ -296,12 +299,19 @@ class LandingZone(_Model):
 
 
 class Mission(_Model):
-    """Success criteria and the reliability requirement a campaign uses by default (the block
-    that ``sim_core.qualify.risk.MissionCriteria.from_mission`` reads). The requirement's ranges
-    are :data:`~sim_core.limits.RELIABILITY_RANGE` and :data:`~sim_core.limits.CONSUMER_RISK_RANGE`
-    (also those of ``Requirement`` and the API), inclusive."""
+    """The mission block: the success criteria each run is judged by and the reliability
+    requirement a campaign demonstrates by default.
 
-    min_apogee_m: PosDistance | None = None
+    A criterion set to None is not checked (``"min_apogee_m": null``: no apogee check). A key the
+    block leaves out, or a vehicle without a block, takes the thesis mission: apogee at or above
+    the Kármán line (:data:`KARMAN_LINE_M`) above mean sea level, every engine fault a failure;
+    the requirement (``reliability`` and ``consumer_risk``, or ``requirement: "nasa"``) defaults
+    to ``sim_core.qualify.risk.Requirement`` (95 % at 10 % consumer risk). The requirement's
+    ranges are :data:`~sim_core.limits.RELIABILITY_RANGE` and
+    :data:`~sim_core.limits.CONSUMER_RISK_RANGE` (also those of ``Requirement`` and the API),
+    inclusive. ``sim_core.qualify.risk.MissionCriteria`` is this model."""
+
+    min_apogee_m: PosDistance | None = KARMAN_LINE_M
     apogee_reference: Literal["ground", "msl"] = "msl"
     max_q_pa: Pressure | None = None
     min_stability_cal: StabilityMargin | None = None
@@ -310,6 +320,32 @@ class Mission(_Model):
     reliability: Reliability | None = None
     consumer_risk: ConsumerRisk | None = None
     requirement: Literal["thesis", "nasa"] | None = None
+
+    @classmethod
+    def from_mission(cls, mission: Mission | dict[str, Any] | None, strict: bool = True) -> Mission:
+        """The validated mission block: a :class:`Mission` as it is, None as the defaults, a dict
+        (a vehicle file's block: quantities such as ``"100 km"`` accepted) through this model.
+
+        ``strict``: unknown keys raise ``ValueError`` (a misspelt limit must not silently switch a
+        criterion off); otherwise they are ignored, as are :data:`OTHER_MISSION_KEYS` always.
+        Bad values raise ``ValueError`` naming each field (``mission.max_q_pa: must be > 0``)."""
+        if mission is None:
+            return cls()
+        if isinstance(mission, Mission):
+            return mission
+        if not isinstance(mission, dict):
+            raise ValueError(f"mission: must be an object (got {type(mission).__name__})")
+        known = set(cls.model_fields)
+        unknown = sorted(set(mission) - known - set(OTHER_MISSION_KEYS))
+        if strict and unknown:
+            listed = sorted(known | set(OTHER_MISSION_KEYS))
+            raise ValueError(f"mission: unknown key(s) {unknown} (known: {listed})")
+        payload = {k: v for k, v in mission.items() if k in known}
+        try:
+            return cls.model_validate(payload)
+        except ValidationError as exc:
+            errors = [f"mission.{path}: {msg}" for path, msg in field_errors(exc, payload)]
+            raise ValueError("; ".join(errors)) from None
 
 
 _STEP_TOLERANCE = 0.01  # adjacent diameters within 1 % count as continuous (a tube's fit)
@@ -404,14 +440,19 @@ class Vehicle(_Model):
                 ds.extend([c.fore_diameter, c.aft_diameter])
         return max(ds)
 
-    def radius_at(self, x: float) -> float:
-        """Body radius at station x [m] (piecewise: stacked components, nose by its shape)."""
-        from .aero.geometry import body_radius  # local: geometry imports this module's types
 
-        return body_radius(self, x)
+# --- error messages ---------------------------------------------------------------------------
 
 
-def _fmt_loc(loc: tuple[Any, ...], data: dict) -> str:
+def field_errors(exc: ValidationError, data: Any) -> list[tuple[str, str]]:
+    """(field path, message) of each error pydantic found validating ``data`` against a model of
+    this schema (``components[3] (fins).span``, ``must be > 0 (got -0.1)``)."""
+    return [(_fmt_loc(tuple(e["loc"]), data), _fmt_msg(e)) for e in exc.errors()]
+
+
+def _fmt_loc(loc: tuple[Any, ...], data: Any) -> str:
+    """A pydantic error location as a field path into ``data``; list items are labelled with
+    their component type (``components[3] (fins).span``)."""
     parts: list[str] = []
     node: Any = data
     for item in loc:
@@ -438,6 +479,7 @@ def _fmt_loc(loc: tuple[Any, ...], data: dict) -> str:
 
 
 def _fmt_msg(err: dict) -> str:
+    """A pydantic error as a short message with the value given (``must be > 0 (got -0.1)``)."""
     kind = err.get("type", "")
     ctx = err.get("ctx") or {}
     got = err.get("input")
@@ -452,143 +494,3 @@ def _fmt_msg(err: dict) -> str:
     msg = err.get("msg", "invalid value")
     msg = msg.removeprefix("Value error, ")
     return msg + got_s
-
-
-def _file_references(vehicle: Vehicle) -> list[tuple[str, str]]:
-    """(field path, file name) of every data file the vehicle names."""
-    refs = []
-    if vehicle.motor is not None:
-        refs.append(("motor.file", vehicle.motor.file))
-    a = vehicle.aerodynamics
-    for name in ("cd_power_off", "cd_power_on", "rasaero_csv"):
-        if getattr(a, name) is not None:
-            refs.append((f"aerodynamics.{name}", getattr(a, name)))
-    return refs
-
-
-def vehicle_from_dict(
-    data: dict,
-    base_dir: str | Path = ".",
-    source: str | None = None,
-    *,
-    confine_files: bool = False,
-) -> Vehicle:
-    """Validate a vehicle dict and read its motor file; raise :class:`VehicleError` on bad input.
-
-    ``confine_files`` (the service: ``base_dir`` is the folder the vehicle's stored files were
-    written to): every file the vehicle names must be a relative path to a regular file inside
-    ``base_dir`` — absolute paths, ``..`` and links out of it are refused with the same message
-    as a missing file, which tells nothing about the machine's other files. Without it (the local
-    CLI) relative paths resolve against ``base_dir`` and absolute ones are the user's own."""
-    if not isinstance(data, dict):
-        raise VehicleError([("(file)", "a vehicle file must be a JSON object")], source)
-    payload = {k: v for k, v in data.items() if k not in ("base_dir", "thrust_curve")}
-    try:
-        vehicle = Vehicle.model_validate(payload)
-    except ValidationError as exc:
-        errors = [(_fmt_loc(tuple(e["loc"]), payload), _fmt_msg(e)) for e in exc.errors()]
-        raise VehicleError(errors, source) from None
-    base = Path(base_dir)
-    if confine_files:
-        outside = [
-            (field, f"{name!r} is not a file uploaded with the vehicle")
-            for field, name in _file_references(vehicle)
-            if confined_file(name, base) is None
-        ]
-        if outside:
-            raise VehicleError(outside, source)
-    curve = None
-    if vehicle.motor is not None:
-        motor_path = Path(vehicle.motor.file)
-        if not motor_path.is_absolute():
-            motor_path = base / motor_path
-        try:
-            curve = read_thrust_curve(motor_path)
-        except MotorFileError as exc:
-            raise VehicleError([("motor.file", str(exc))], source) from None
-    vehicle = vehicle.model_copy(update={"base_dir": str(base.resolve()), "thrust_curve": curve})
-    _check_physical(vehicle, curve, source)
-    return vehicle
-
-
-def _check_physical(vehicle: Vehicle, curve: ThrustCurve | None, source: str | None) -> None:
-    """Cross-field checks that need the whole vehicle: motor masses, engine feasibility, CG
-    inside the airframe."""
-    from .flight.mass import liftoff_mass_properties
-
-    errors: list[tuple[str, str]] = []
-    if vehicle.engine is not None:
-        from .propulsion.engine_checks import check_engine
-
-        errors.extend(check_engine(vehicle))
-    motor = vehicle.motor
-    if motor is None:
-        pass
-    elif motor.propellant_mass is None and curve.propellant_mass_kg is None:
-        errors.append(
-            ("motor.propellant_mass", "required: the motor file gives no propellant mass")
-        )
-    if motor is not None and motor.dry_mass is None and curve.total_mass_kg is None:
-        errors.append(("motor.dry_mass", "required: the motor file gives no total mass"))
-    if motor is not None and motor.position > vehicle.length_m + 0.5:
-        errors.append(
-            (
-                "motor.position",
-                f"aft end {motor.position:.3f} m is behind the vehicle "
-                f"(length {vehicle.length_m:.3f} m)",
-            )
-        )
-    for i, c in enumerate(vehicle.components):
-        if c.type == "fins":
-            le, te = vehicle.stations()[i]
-            if te > vehicle.length_m + 1e-9:
-                errors.append(
-                    (
-                        f"components[{i}] (fins).position",
-                        f"fin trailing edge at {te:.3f} m is behind the aft end "
-                        f"({vehicle.length_m:.3f} m)",
-                    )
-                )
-    for i, p in enumerate(vehicle.point_masses):
-        if p.position > vehicle.length_m:
-            errors.append(
-                (
-                    f"point_masses[{i}].position",
-                    f"{p.position:.3f} m is behind the aft end ({vehicle.length_m:.3f} m)",
-                )
-            )
-    for i, ch in enumerate(vehicle.parachutes):
-        if ch.trigger == "apogee" and any(o.trigger == "apogee" for o in vehicle.parachutes[:i]):
-            errors.append((f"parachutes[{i}].trigger", "only one parachute can deploy at apogee"))
-    if errors:
-        raise VehicleError(errors, source)
-    props = liftoff_mass_properties(vehicle)
-    if not (0.0 < props.cg_m < vehicle.length_m):
-        where = "mass_override.cg" if vehicle.mass_override else "components"
-        raise VehicleError(
-            [
-                (
-                    where,
-                    f"the centre of gravity at lift-off ({props.cg_m:.3f} m from the tip) lies "
-                    f"outside the airframe (0 to {vehicle.length_m:.3f} m)",
-                )
-            ],
-            source,
-        )
-
-
-def load_vehicle(path: str | Path) -> Vehicle:
-    """Load and validate a vehicle JSON file. Raises :class:`VehicleError` naming bad fields."""
-    path = Path(path)
-    try:
-        text = read_text_bounded(path, VEHICLE_FILE_MAX_BYTES, "vehicle file")
-    except FileReadError as exc:
-        raise VehicleError([("(file)", str(exc))]) from None
-    try:
-        data = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise VehicleError(
-            [("(file)", f"not valid JSON: {exc.msg} at line {exc.lineno} column {exc.colno}")],
-            str(path),
-        ) from None
-    return vehicle_from_dict(data, base_dir=path.parent, source=str(path))
