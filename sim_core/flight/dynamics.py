@@ -8,8 +8,9 @@ centre of pressure, pitch/yaw damping from the component normal forces (Σ C_Nα
 plus jet damping ṁ (x_nozzle − x_cg)², roll forcing from fin cant and roll damping. On the rail
 the motion is 1DoF along the rail with Coulomb friction; under parachutes it is 3DoF translation.
 
-Everything here is compiled (numba, cache=True) and works on flat arrays; ``aux`` receives the
-intermediate quantities so diagnostics reuse exactly the same physics.
+Everything here is compiled (numba, cache=True) and works on flat arrays laid out by
+flight/layout.py; ``aux`` receives the intermediate quantities, and ``diagnose`` re-evaluates them
+at recorded states, so the summary reuses exactly the same physics.
 """
 
 from __future__ import annotations
@@ -46,6 +47,12 @@ from .layout import (
     C_LAG,
     CF_MACH_STEP,
     DROGUE,
+    ENV_A,
+    ENV_P,
+    ENV_RHO,
+    ENV_WE,
+    ENV_WN,
+    ENV_WU,
     LANDED,
     M_CG,
     M_IXX,
@@ -55,7 +62,10 @@ from .layout import (
     M_T,
     M_THRUST,
     MAIN,
+    N_AERO,
+    N_ATM,
     N_CF_MACH,
+    N_MASS,
     P_ALT0_CD,
     P_AREF,
     P_CANT,
@@ -102,6 +112,27 @@ from .layout import (
     VX,
     VY,
     VZ,
+    W_AERO,
+    W_AERO_N,
+    W_CHAMBER,
+    W_CHAMBER_N,
+    W_ENGINE,
+    W_ENGINE_N,
+    W_ENV,
+    W_ENV_N,
+    W_FORCE,
+    W_FORCE_N,
+    W_GRAV,
+    W_GRAV_N,
+    W_LIQUID,
+    W_LIQUID_N,
+    W_MASS,
+    W_MASS_N,
+    W_ROT,
+    W_ROT_N,
+    W_VBODY,
+    W_VBODY_N,
+    WORK_SIZE,
     WX,
     WY,
     WZ,
@@ -127,12 +158,11 @@ from .layout import (
     X_SEP,
     X_SPEED,
     X_THRUST,
+    FlightModel,
     X,
     Y,
     Z,
 )
-
-_ALT_COLS = 7
 
 
 @njit(cache=True)
@@ -154,8 +184,9 @@ def radial_velocity(y: np.ndarray, par: np.ndarray) -> float:
 
 @njit(cache=True)
 def atmosphere_at(h: float, par: np.ndarray, atm: np.ndarray, out: np.ndarray) -> None:
-    """Interpolate the environment table at altitude h [m MSL] into out[0:7]
-    (T, p, rho, a, wind e/n/u); pressure and density are interpolated in log space."""
+    """Interpolate the environment table at altitude h [m MSL] into out[ENV_*] (N_ATM floats:
+    T [K], p [Pa], ρ [kg/m³], a [m/s], wind e/n/u [m/s]); pressure and density are interpolated
+    in log space."""
     n1 = int(par[P_N1])
     n2 = int(par[P_N2])
     if h < par[P_HSPLIT]:
@@ -172,32 +203,32 @@ def atmosphere_at(h: float, par: np.ndarray, atm: np.ndarray, out: np.ndarray) -
             i = n1 + n2 - 2
             f = i + 1.0
     w = f - i
-    for k in range(_ALT_COLS):
+    for k in range(N_ATM):
         out[k] = atm[i, k] + w * (atm[i + 1, k] - atm[i, k])
-    out[1] = math.exp(out[1])
-    out[2] = math.exp(out[2])
+    out[ENV_P] = math.exp(out[ENV_P])
+    out[ENV_RHO] = math.exp(out[ENV_RHO])
 
 
 @njit(cache=True)
 def mass_at(t: float, mtab: np.ndarray, par: np.ndarray, out: np.ndarray) -> None:
-    """Interpolate the thrust/mass table at time t into out[0:7] (t, thrust, mass, cg, Ixx,
-    Iyy, mdot), holding the end rows outside the table. Switching the thrust off after burnout
-    is the phase's job (see rhs), so a step ending exactly at burnout — whose last stage time
-    may round a hair past it — still sees the burning motor."""
+    """Interpolate the thrust/mass table at time t into out[M_*] (N_MASS floats: t, thrust,
+    mass, cg, Ixx, Iyy, mdot), holding the end rows outside the table. Switching the thrust off
+    after burnout is the phase's job (see rhs), so a step ending exactly at burnout — whose last
+    stage time may round a hair past it — still sees the burning motor."""
     n = int(par[P_NTHRUST])
     if t >= mtab[n - 1, M_T]:
-        for k in range(7):
+        for k in range(N_MASS):
             out[k] = mtab[n - 1, k]
         return
     if t <= mtab[0, M_T]:
-        for k in range(7):
+        for k in range(N_MASS):
             out[k] = mtab[0, k]
         return
     i = np.searchsorted(mtab[:, M_T], t) - 1
     if i > n - 2:
         i = n - 2
     w = (t - mtab[i, M_T]) / (mtab[i + 1, M_T] - mtab[i, M_T])
-    for k in range(7):
+    for k in range(N_MASS):
         out[k] = mtab[i, k] + w * (mtab[i + 1, k] - mtab[i, k])
 
 
@@ -215,9 +246,9 @@ def grid_cell(x: float, x0: float, step: float, n: int) -> tuple[int, float]:
 
 @njit(cache=True)
 def aero_at(mach: float, par: np.ndarray, aero: np.ndarray, out: np.ndarray) -> None:
-    """Interpolate the normal-force/damping table (uniform Mach grid) into out[0:6]."""
+    """Interpolate the normal-force/damping table (uniform Mach grid) into out[A_*] (N_AERO)."""
     i, w = grid_cell(mach, 0.0, par[P_DMACH], int(par[P_NMACH]))
-    for k in range(6):
+    for k in range(N_AERO):
         out[k] = aero[i, k] + w * (aero[i + 1, k] - aero[i, k])
 
 
@@ -343,48 +374,68 @@ def rhs(
     y: np.ndarray,
     phase: int,
     ph: np.ndarray,
-    model: tuple,
+    model: FlightModel,
     dydt: np.ndarray,
     aux: np.ndarray,
     work: np.ndarray,
 ) -> None:
-    """dy/dt for the current phase. ``work`` is scratch space (WORK_SIZE floats, persistent across
-    calls: slots 32–39 warm-start the chamber-pressure solve) so nothing is allocated per call;
-    ``aux`` receives the X_* outputs (α, Mach, q, thrust, mass, CG, CP, altitude, …, engine).
-    ``model`` is (par, aero, cdtab, mtab, atm, chutes, eng, lines, tanks, cea): the flight's
-    parameter vector and tables (simulate.Prepared.model)."""
-    par, aero, cdtab, mtab, atm, chutes, eng, lines, tanks, cea = model
+    """dy/dt for the current phase into ``dydt`` (N_STATE floats, the state layout of ``y``).
+
+    ``model`` is the flight's FlightModel (simulate.Prepared.model), read by name. ``aux``
+    receives the X_* outputs (α, Mach, q, thrust, mass, CG, CP, altitude, …, engine; N_AUX
+    floats, zeroed first). ``work`` is scratch space (WORK_SIZE floats, blocks W_* of
+    flight/layout.py) so nothing is allocated per call; its chamber-solver block persists across
+    calls to warm-start the chamber-pressure solve."""
+    # Each array is read out of the model once, here, by name: reading them where they are used,
+    # inside the branches, measured 4-8 % slower per call (liquid and thrust-curve flights).
+    par = model.par
+    aero = model.aero
+    cdtab = model.cd
+    mtab = model.mtab
+    atm = model.atm
+    chutes = model.chutes
+    eng = model.eng
+    lines = model.lines
+    tanks = model.tanks
+    cea = model.cea
     for k in range(dydt.size):
         dydt[k] = 0.0
     for k in range(aux.size):
         aux[k] = 0.0
-    env = work[0:7]
-    mp = work[7:14]
-    ac = work[14:20]
-    g = work[20:23]
-    rot = work[23:26]
-    tmp = work[26:29]
-    vb = work[29:32]
+    env = work[W_ENV : W_ENV + W_ENV_N]
+    mp = work[W_MASS : W_MASS + W_MASS_N]
+    ac = work[W_AERO : W_AERO + W_AERO_N]
+    g = work[W_GRAV : W_GRAV + W_GRAV_N]
+    rot = work[W_ROT : W_ROT + W_ROT_N]
+    tmp = work[W_FORCE : W_FORCE + W_FORCE_N]
+    vb = work[W_VBODY : W_VBODY + W_VBODY_N]
 
     h = altitude_msl(y, par)
     atmosphere_at(h, par, atm, env)
-    rho = env[2]
-    a_snd = env[3]
+    rho = env[ENV_RHO]
+    a_snd = env[ENV_A]
     if par[P_LIQUID] == 1.0:
-        ea = work[48:65]
-        liquid_mass_properties(y, eng, tanks, mp[2:6], work[40:48])
+        ea = work[W_ENGINE : W_ENGINE + W_ENGINE_N]
+        # The liquid mass properties go straight into the mass row's M_MASS … M_IYY.
+        liquid_mass_properties(
+            y,
+            eng,
+            tanks,
+            mp[M_MASS : M_IYY + 1],
+            work[W_LIQUID : W_LIQUID + W_LIQUID_N],
+        )
         engine_rhs(
             t,
             y,
             phase == RAIL or phase == POWERED,
-            env[1],
+            env[ENV_P],
             eng,
             lines,
             tanks,
             cea,
             dydt,
             ea,
-            work[32:40],
+            work[W_CHAMBER : W_CHAMBER + W_CHAMBER_N],
         )
         mp[M_THRUST] = ea[EA_THRUST]
         mp[M_MDOT] = ea[EA_MDOT]
@@ -409,9 +460,9 @@ def rhs(
     cg = mp[M_CG] + par[P_CG_SHIFT]
     gravity_world(y, par, h, g)
 
-    vax = y[VX] - env[4]
-    vay = y[VY] - env[5]
-    vaz = y[VZ] - env[6]
+    vax = y[VX] - env[ENV_WE]
+    vay = y[VY] - env[ENV_WN]
+    vaz = y[VZ] - env[ENV_WU]
     speed = math.sqrt(vax * vax + vay * vay + vaz * vaz)
     mach = speed / a_snd if a_snd > 0 else 0.0
     qdyn = 0.5 * rho * speed * speed
@@ -539,3 +590,18 @@ def rhs(
     aux[X_CP] = xcp
     aux[X_CD] = cd
     aux[X_ACCEL] = math.sqrt(fx * fx + fy * fy + fz * fz) / m
+
+
+@njit(cache=True)
+def diagnose(rec_t, rec_y, rec_ph, ph, model: FlightModel, out):
+    """The right-hand side's aux outputs at every recorded state: out[i] (N_AUX floats) at
+    (rec_t[i], rec_y[i], phase rec_ph[i]) with the final phase state ``ph`` — the physics the
+    flight used, for the summary. Fresh scratch, so the chamber solve starts cold at the first
+    record and warm-starts along the records after it."""
+    dydt = np.empty(rec_y.shape[1])
+    aux = np.empty(out.shape[1])
+    work = np.zeros(WORK_SIZE)
+    for i in range(rec_t.size):
+        rhs(rec_t[i], rec_y[i], rec_ph[i], ph, model, dydt, aux, work)
+        for k in range(aux.size):
+            out[i, k] = aux[k]

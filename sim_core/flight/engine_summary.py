@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..propulsion.engine import Y_MFU, Y_MOX, Y_MPR, Y_MUFU, Y_MUOX
 from . import layout as L
 from .phases import PH_CUTOFF
 
@@ -23,9 +22,9 @@ def engine_series(y: np.ndarray, aux: np.ndarray) -> dict[str, np.ndarray]:
         "fuel_tank_pressure_pa": aux[:, L.X_P_FU],
         "pressurant_pressure_pa": aux[:, L.X_P_PR],
         "regulator_pressure_pa": aux[:, L.X_P_REG],
-        "ox_mass_kg": y[:, Y_MOX],
-        "fuel_mass_kg": y[:, Y_MFU],
-        "pressurant_mass_kg": y[:, Y_MPR] + y[:, Y_MUOX] + y[:, Y_MUFU],
+        "ox_mass_kg": y[:, L.Y_MOX],
+        "fuel_mass_kg": y[:, L.Y_MFU],
+        "pressurant_mass_kg": y[:, L.Y_MPR] + y[:, L.Y_MUOX] + y[:, L.Y_MUFU],
     }
 
 
@@ -61,7 +60,7 @@ def engine_summary(
         reason = "feed pressure collapsed before a propellant ran out"
         fault = fault or (
             f"{reason} (t = {t_end:.2f} s; oxidizer "
-            f"{y[-1, Y_MOX]:.2f} kg, fuel {y[-1, Y_MFU]:.2f} kg left)"
+            f"{y[-1, L.Y_MOX]:.2f} kg, fuel {y[-1, L.Y_MFU]:.2f} kg left)"
         )
     else:
         reason = None
@@ -94,7 +93,7 @@ def engine_summary(
         "max_chamber_pressure_pa": float(np.max(aux[:, L.X_PC])) if aux.shape[0] else None,
         "cutoff_reason": reason,
         "engine_fault": fault,
-        "oxidizer_residual_kg": float(max(y[-1, Y_MOX], 0.0)),
-        "fuel_residual_kg": float(max(y[-1, Y_MFU], 0.0)),
+        "oxidizer_residual_kg": float(max(y[-1, L.Y_MOX], 0.0)),
+        "fuel_residual_kg": float(max(y[-1, L.Y_MFU], 0.0)),
     }
     return summary, warnings

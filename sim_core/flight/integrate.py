@@ -28,6 +28,7 @@ from numba import njit
 
 from .dynamics import rhs
 from .layout import (
+    ATT1,
     COAST,
     E_BURNOUT,
     E_IMPACT,
@@ -55,11 +56,20 @@ from .layout import (
     P_RTOL,
     P_TBURN,
     P_TMAX,
+    POS1,
     POWERED,
     Q0,
+    Q1,
+    Q2,
     Q3,
     RAIL,
+    RATE1,
+    VEL1,
+    VX,
+    VY,
+    VZ,
     WORK_SIZE,
+    FlightModel,
 )
 from .phases import N_EVENT_SLOTS, apply_event, event_values
 
@@ -82,10 +92,11 @@ REC_CAP = 4096
 
 
 @njit(cache=True)
-def rkf45_step(t, y, h, phase, ph, model, k, ytmp, ynew, aux, work):
+def rkf45_step(t, y, h, phase, ph, model: FlightModel, k, ytmp, ynew, aux, work):
     """One Fehlberg step of size h from (t, y): writes the 5th-order solution into ``ynew`` and
-    returns the scaled error norm (≤ 1 means the step meets the tolerance)."""
-    par = model[0]
+    returns the scaled error norm (≤ 1 means the step meets the tolerance). The absolute
+    tolerance is the state group's (layout.py's POS/VEL/ATT/RATE/ENG bounds)."""
+    par = model.par
     n = y.size
     rhs(t, y, phase, ph, model, k[0], aux, work)
     for i in range(n):
@@ -112,13 +123,14 @@ def rkf45_step(t, y, h, phase, ph, model, k, ytmp, ynew, aux, work):
             _B1 * k[0, i] + _B3 * k[2, i] + _B4 * k[3, i] + _B5 * k[4, i] + _B6 * k[5, i]
         )
         e = h * (_E1 * k[0, i] + _E3 * k[2, i] + _E4 * k[3, i] + _E5 * k[4, i] + _E6 * k[5, i])
-        if i < 3:
+        # The groups are contiguous from 0 (POS0 = 0, each ends where the next starts).
+        if i < POS1:
             atol = par[P_ATOL_POS]
-        elif i < 6:
+        elif i < VEL1:
             atol = par[P_ATOL_VEL]
-        elif i < 10:
+        elif i < ATT1:
             atol = par[P_ATOL_ATT]
-        elif i < 13:
+        elif i < RATE1:
             atol = par[P_ATOL_RATE]
         else:
             atol = par[P_ATOL_ENGINE]
@@ -133,7 +145,8 @@ def rkf45_step(t, y, h, phase, ph, model, k, ytmp, ynew, aux, work):
 
 @njit(cache=True)
 def _normalize(y):
-    s = math.sqrt(y[Q0] ** 2 + y[Q0 + 1] ** 2 + y[Q0 + 2] ** 2 + y[Q3] ** 2)
+    """Rescale the attitude quaternion to unit length."""
+    s = math.sqrt(y[Q0] ** 2 + y[Q1] ** 2 + y[Q2] ** 2 + y[Q3] ** 2)
     for i in range(Q0, Q3 + 1):
         y[i] /= s
 
@@ -164,20 +177,20 @@ def _record(n, stride, counter, t, y, phase, rec_t, rec_y, rec_ph, force):
 
 
 @njit(cache=True, nogil=True)
-def fly_compiled(y0, model, tbreak, ph, rec_t, rec_y, rec_ph, ev_t, ev_y):
+def fly_compiled(y0, model: FlightModel, tbreak, ph, rec_t, rec_y, rec_ph, ev_t, ev_y):
     """Integrate a whole flight from the pad to impact (or failure).
 
     Returns (status, n_records, n_steps, n_rejected, n_rhs). Event times go to ``ev_t`` (−1 if
     the event did not happen) with the state at each event in ``ev_y``; ``ph`` (size PH_SIZE)
-    receives the final phase state (parachute deploy times, apogee time). ``model`` is the tuple
-    (par, aero, cd, mtab, atm, chutes, eng, lines, tanks, cea) of simulate.Prepared.model. The
-    last record is the state where the integration stopped (impact or failure).
+    receives the final phase state (parachute deploy times, apogee time). ``model`` is the
+    flight's FlightModel (simulate.Prepared.model). The last record is the state where the
+    integration stopped (impact or failure).
 
     Releases the GIL (``nogil``): the flight touches no Python object, so a worker's heartbeat
     thread keeps running while it flies.
     """
-    par = model[0]
-    chutes = model[5]
+    par = model.par
+    chutes = model.chutes
     n = y0.size
     y = y0.copy()
     k = np.empty((6, n))
@@ -232,7 +245,7 @@ def fly_compiled(y0, model, tbreak, ph, rec_t, rec_y, rec_ph, ev_t, ev_y):
         if t >= tmax:
             status = ERR_TIMEOUT
             break
-        if phase == RAIL and t > tburn and y[3] ** 2 + y[4] ** 2 + y[5] ** 2 < 1e-12:
+        if phase == RAIL and t > tburn and y[VX] ** 2 + y[VY] ** 2 + y[VZ] ** 2 < 1e-12:
             status = ERR_RAIL
             break
         if h > hmax:

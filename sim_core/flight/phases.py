@@ -5,9 +5,12 @@ coast ──(apogee)──▶ drogue if a chute opens at apogee, else coast cont
 drogue/coast ──(descending through a chute's altitude)──▶ main ──(altitude = pad)──▶ landed
 
 Each event is a function g(t, y) that is negative before the event and crosses zero upward at
-it, so the integrator can locate it inside a step. Event slots: 0 rail exit, 1 apogee,
-2..2+MAX_CHUTES-1 altitude-triggered parachutes, last impact. The mutable phase state ``ph``
-holds each parachute's deploy time (−1 before) and the apogee time.
+it, so the integrator can locate it inside a step. Event slots (N_EVENT_SLOTS): SLOT_RAIL rail
+exit, SLOT_CUTOFF liquid cut-off, SLOT_APOGEE, SLOT_CHUTE0 … SLOT_CHUTE0 + MAX_CHUTES − 1
+altitude-triggered parachutes, SLOT_IMPACT last. The mutable phase state ``ph`` (PH_SIZE floats)
+holds each parachute's deploy time ph[k] [s] (−1 before), the apogee time ph[PH_APOGEE] [s] and
+the cut-off reason ph[PH_CUTOFF]. These layouts live here, beside the functions that use them;
+everything else the compiled flight indexes is in flight/layout.py.
 """
 
 from __future__ import annotations
@@ -15,7 +18,6 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from ..propulsion.engine import Y_MFU, Y_MOX
 from .dynamics import altitude_msl, radial_velocity
 from .layout import (
     C_ALT,
@@ -45,20 +47,24 @@ from .layout import (
     WX,
     WY,
     WZ,
+    Y_MFU,
+    Y_MOX,
     X,
     Y,
     Z,
 )
 
-MAX_CHUTES = 8
-PH_APOGEE = MAX_CHUTES  # time of apogee, −1 before
-PH_CUTOFF = MAX_CHUTES + 1  # liquid cut-off: 1 oxidiser ran out, 2 fuel ran out, −1 before
-PH_SIZE = MAX_CHUTES + 2
-SLOT_RAIL = 0
-SLOT_CUTOFF = 1
-SLOT_APOGEE = 2
-SLOT_CHUTE0 = 3
-SLOT_IMPACT = SLOT_CHUTE0 + MAX_CHUTES
+# --- phase state ph (PH_SIZE floats, −1 before each happens) -----------------------------------
+MAX_CHUTES = 8  # ph[0 … MAX_CHUTES − 1]: deploy time of parachute k (row k of the chute table) [s]
+PH_APOGEE = MAX_CHUTES  # time of apogee [s]
+PH_CUTOFF = MAX_CHUTES + 1  # liquid cut-off: 1 oxidiser ran out, 2 fuel ran out
+PH_SIZE = PH_CUTOFF + 1
+# --- event slots (N_EVENT_SLOTS event functions; the first that fires in a step wins) ----------
+SLOT_RAIL = 0  # rail travel reaches the rail length
+SLOT_CUTOFF = 1  # a liquid propellant runs out
+SLOT_APOGEE = 2  # radial velocity turns negative
+SLOT_CHUTE0 = 3  # SLOT_CHUTE0 + k: descending through parachute k's deploy altitude
+SLOT_IMPACT = SLOT_CHUTE0 + MAX_CHUTES  # altitude reaches the pad's
 N_EVENT_SLOTS = SLOT_IMPACT + 1
 # Cut-off fires when the smaller liquid mass reaches this residual [kg] (lines run dry).
 CUTOFF_RESIDUAL_KG = 1e-6

@@ -12,23 +12,35 @@ import numbers
 from dataclasses import dataclass, field
 
 import numpy as np
-from numba import njit
 
 from ..atmosphere import environment as envmod
 from ..atmosphere.environment import Environment
 from ..atmosphere.gravity import EARTH_RADIUS_M, EARTH_RATE_RADPS, normal_gravity
+from ..propulsion.cea import N_PROPS
+from ..propulsion.engine import N_ENG, N_TANK_COLS, engine_arrays
+from ..propulsion.feed import LINE_N_PARAMS
 from ..vehicle import Vehicle
 from . import layout as L
-from .dynamics import rhs
 from .integrate import REC_CAP, fly_compiled
+from .layout import FlightModel
 from .mass import dry_mass_properties, mass_properties, motor_mass
 from .phases import PH_SIZE
 from .result import FlightResult
+from .summary import build_result
 
 # A liquid vehicle still on the pad this long after ignition never lifted off.
 LIQUID_PAD_LIMIT_S = 600.0
-# Placeholder engine arrays for thrust-curve motors (the liquid branch never reads them).
-_NO_ENGINE = (np.zeros(32), np.zeros((2, 6)), np.zeros((2, 2, 5)), np.ones((4, 2, 2)))
+# Placeholder engine arrays (eng, lines, tanks, cea) for thrust-curve motors, in the shapes of
+# FlightModel's fields with two rows per table (the liquid branch never reads them).
+_NO_ENGINE = (
+    np.zeros(N_ENG),
+    np.zeros((2, LINE_N_PARAMS)),
+    np.zeros((2, 2, N_TANK_COLS)),
+    np.ones((N_PROPS, 2, 2)),
+)
+# What par holds before prepare fills it: a value no input produces, so a slot left unset (or
+# filled under the wrong name, which leaves its own slot unset) is caught before the flight.
+_PAR_UNSET = -7.0e307
 
 # Derived work budget (FlightOptions.work_budget). Nominal need measured with `python -m sim_core
 # fly`-equivalent flights, as attempted (accepted + rejected) steps / right-hand-side evaluations:
@@ -222,7 +234,10 @@ def _option_errors(o: FlightOptions) -> list[tuple[str, str]]:
 
 @dataclass(frozen=True)
 class Prepared:
-    """Everything the compiled integrator needs for one flight (flat arrays)."""
+    """Everything the compiled integrator needs for one flight (flat arrays, laid out as
+    flight/layout.py says): the initial state ``y0`` (N_STATE), the arrays of ``model``,
+    thrust-curve breakpoints ``tbreak`` [s] the integrator hits exactly, and the names of the
+    parachutes in use (rows of ``chutes``)."""
 
     y0: np.ndarray
     par: np.ndarray
@@ -239,19 +254,19 @@ class Prepared:
     chute_names: tuple[str, ...] = field(default=())
 
     @property
-    def model(self) -> tuple:
-        """The arrays the compiled flight reads, in dynamics.rhs's order."""
-        return (
-            self.par,
-            self.aero,
-            self.cd,
-            self.mtab,
-            self.atm,
-            self.chutes,
-            self.eng,
-            self.lines,
-            self.tanks,
-            self.cea,
+    def model(self) -> FlightModel:
+        """The arrays the compiled flight reads, as the named tuple it reads them from."""
+        return FlightModel(
+            par=self.par,
+            aero=self.aero,
+            cd=self.cd,
+            mtab=self.mtab,
+            atm=self.atm,
+            chutes=self.chutes,
+            eng=self.eng,
+            lines=self.lines,
+            tanks=self.tanks,
+            cea=self.cea,
         )
 
 
@@ -311,7 +326,7 @@ def prepare(
         raise ValueError(
             f"options.gravity must be 'inverse_square' or 'constant' (got {opt.gravity!r})"
         )
-    par = np.zeros(L.N_PAR)
+    par = np.full(L.N_PAR, _PAR_UNSET)
     d = vehicle.reference_diameter_m
     par[L.P_AREF] = math.pi * d * d / 4
     par[L.P_DREF] = d
@@ -329,6 +344,8 @@ def prepare(
     if opt.earth_rotation:
         par[L.P_OMEGA_N] = EARTH_RATE_RADPS * math.cos(lat)
         par[L.P_OMEGA_U] = EARTH_RATE_RADPS * math.sin(lat)
+    else:
+        par[L.P_OMEGA_N] = par[L.P_OMEGA_U] = 0.0
     par[L.P_G0] = normal_gravity(site.latitude_deg)
     par[L.P_REARTH] = EARTH_RADIUS_M
     par[L.P_GRAV_MODEL] = 0.0 if opt.gravity == "inverse_square" else 1.0
@@ -366,8 +383,6 @@ def prepare(
     y0 = np.zeros(L.N_STATE)
     y0[L.Q0 : L.Q3 + 1] = q0
     if vehicle.engine is not None:
-        from ..propulsion.engine import engine_arrays
-
         dry = dry_mass_properties(vehicle)
         ea = engine_arrays(vehicle.engine, dry.mass_kg, dry.cg_m, dry.ixx, dry.iyy)
         eng, lines, tanks, cea = ea.eng, ea.lines, ea.tanks, ea.cea
@@ -381,6 +396,7 @@ def prepare(
         par[L.P_TBURN] = LIQUID_PAD_LIMIT_S
     else:
         mtab, tbreak = thrust_mass_table(vehicle)
+        par[L.P_LIQUID] = 0.0
         par[L.P_TBURN] = vehicle.thrust_curve.burn_time_s
         eng, lines, tanks, cea = _NO_ENGINE
     par[L.P_NTHRUST] = mtab.shape[0]
@@ -408,15 +424,14 @@ def prepare(
     chutes_used = [
         c for c in vehicle.parachutes if opt.parachutes is None or c.name in opt.parachutes
     ]
-    chutes = np.zeros((max(len(chutes_used), 1), 4))
+    chutes = np.zeros((max(len(chutes_used), 1), L.N_CHUTE_COLS))
     for k, c in enumerate(chutes_used):
-        chutes[k] = (
-            c.cd_area,
-            L.TRIG_APOGEE if c.trigger == "apogee" else L.TRIG_ALTITUDE,
-            c.altitude or 0.0,
-            c.lag,
-        )
+        chutes[k, L.C_CDA] = c.cd_area
+        chutes[k, L.C_TRIGGER] = L.TRIG_APOGEE if c.trigger == "apogee" else L.TRIG_ALTITUDE
+        chutes[k, L.C_ALT] = c.altitude or 0.0
+        chutes[k, L.C_LAG] = c.lag
     par[L.P_NCHUTE] = len(chutes_used)
+    check_par_filled(par)
 
     return Prepared(
         y0,
@@ -435,23 +450,23 @@ def prepare(
     )
 
 
+def check_par_filled(par: np.ndarray) -> None:
+    """Raise RuntimeError naming every slot of ``par`` that prepare left unset (a bug there, not
+    bad input: every slot is written on every path)."""
+    unset = np.flatnonzero(par == _PAR_UNSET)
+    if unset.size:
+        names = L.slot_names("P_", L.N_PAR)
+        shown = [
+            names[i] if i < L.P_CF_RATIO else f"P_CF_RATIO + {i - L.P_CF_RATIO}" for i in unset
+        ]
+        raise RuntimeError(f"prepare left par slots unset: {', '.join(shown)}")
+
+
 def _cant(vehicle: Vehicle) -> float:
     for c in vehicle.components:
         if c.type == "fins":
             return c.cant_deg
     return 0.0
-
-
-@njit(cache=True)
-def diagnose(rec_t, rec_y, rec_ph, ph, model, out):
-    """Evaluate the right-hand side's auxiliary outputs at every recorded state."""
-    dydt = np.empty(rec_y.shape[1])
-    aux = np.empty(out.shape[1])
-    work = np.zeros(L.WORK_SIZE)
-    for i in range(rec_t.size):
-        rhs(rec_t[i], rec_y[i], rec_ph[i], ph, model, dydt, aux, work)
-        for k in range(aux.size):
-            out[i, k] = aux[k]
 
 
 def run(prep: Prepared):
@@ -483,8 +498,6 @@ def fly(
     vehicle: Vehicle, environment: Environment | None = None, options: FlightOptions | None = None
 ) -> FlightResult:
     """Fly ``vehicle`` from the pad to impact in ``environment`` (US76, no wind by default)."""
-    from .summary import build_result
-
     opt = options or FlightOptions()
     prep = prepare(vehicle, environment, opt)
     raw = run(prep)

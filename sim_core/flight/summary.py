@@ -7,6 +7,8 @@ import math
 import numpy as np
 
 from . import layout as L
+from .dynamics import diagnose
+from .engine_summary import engine_series, engine_summary
 from .result import FlightResult, clean_number, decimate
 
 STABILITY_CEILING_M = 80_000.0  # above this the air is too thin for the margin to matter
@@ -47,9 +49,8 @@ def stop_message(raw: dict) -> str | None:
 
 
 def build_result(vehicle, prep, raw, max_points: int) -> FlightResult:
-    """Assemble the FlightResult (series decimated to ``max_points``)."""
-    from .simulate import diagnose
-
+    """Assemble the FlightResult (series decimated to ``max_points``) from a
+    ``simulate.Prepared`` and the raw buffers of ``simulate.run``."""
     t, y, phase = raw["rec_t"], raw["rec_y"], raw["rec_ph"]
     aux = np.empty((t.size, L.N_AUX))
     diagnose(t, y, phase, raw["ph"], prep.model, aux)
@@ -102,7 +103,7 @@ def build_result(vehicle, prep, raw, max_points: int) -> FlightResult:
             return None
         yy = ev_y[e]
         r0 = prep.par[L.P_REARTH] + hsite
-        return math.sqrt(yy[0] ** 2 + yy[1] ** 2 + (yy[2] + r0) ** 2) - prep.par[L.P_REARTH]
+        return math.sqrt(yy[L.X] ** 2 + yy[L.Y] ** 2 + (yy[L.Z] + r0) ** 2) - prep.par[L.P_REARTH]
 
     apo_msl = alt_at(L.E_APOGEE)
     bo_msl = alt_at(L.E_BURNOUT)
@@ -145,8 +146,6 @@ def build_result(vehicle, prep, raw, max_points: int) -> FlightResult:
         "engine_fault": None,
     }
     if prep.par[L.P_LIQUID] == 1.0:
-        from .engine_summary import engine_series, engine_summary
-
         eng_summary, eng_warnings = engine_summary(
             t, y, aux, raw["ph"], ev_t, vehicle.engine.startup_time
         )

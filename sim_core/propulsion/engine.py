@@ -26,11 +26,28 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from .cea import _bilinear, _cell, cea_table
+from ..flight.layout import (
+    N_ENGINE_STATES,
+    N_RIGID,
+    W_CHAMBER_N,
+    W_ENGINE_N,
+    W_LIQUID_N,
+    Y_MFU,
+    Y_MOX,
+    Y_MPR,
+    Y_MUFU,
+    Y_MUOX,
+    Y_TUFU,
+    Y_TUOX,
+)
+from .cea import PROP_CSTAR, PROP_GAMMA, PROP_R, PROP_T, _bilinear, _cell, cea_table
 from .feed import (
+    LINE_INJ_COEF,
+    LINE_MINOR_COEF,
     LINE_PIPE_D,
     LINE_PIPE_L,
     LINE_PIPE_ROUGHNESS,
+    LINE_VALVE_COEF,
     RE_TURBULENT,
     LineParams,
     darcy_friction_factor,
@@ -48,77 +65,115 @@ from .tanks import (
     venturi_mass_flow,
 )
 
-# --- extra state indices (after the 13 rigid-body states) --------------------------------------
-Y_MOX, Y_MFU, Y_MPR, Y_MUOX, Y_TUOX, Y_MUFU, Y_TUFU = range(13, 20)
-N_ENGINE_STATES = 7
+# --- engine states ---------------------------------------------------------------------------
+# The engine's states Y_MOX … Y_TUFU (N_ENGINE_STATES of them, after the N_RIGID rigid-body
+# states) are indices into the flight's state vector and live with it in flight/layout.py; they
+# are imported from here too. The engine's own initial states (EngineArrays.y0) are
+# y[N_RIGID:], so Y_* - N_RIGID indexes them.
 
-# --- engine parameter vector -------------------------------------------------------------------
+# Rows of ``lines`` and ``tanks``: one per propellant.
+PROP_OX, PROP_FU = 0, 1
+
+# --- engine parameter vector eng (N_ENG floats, filled by engine_arrays) -----------------------
 (
-    E_AT,
-    E_AE,
-    E_ETA_M,
-    E_ETA_K,
-    E_RHO_OX,
+    E_AT,  # nozzle throat area [m²]
+    E_AE,  # nozzle exit area [m²]
+    E_ETA_M,  # divergence (momentum) efficiency of the nozzle's half angle [-]
+    E_ETA_K,  # nozzle (kinetic) efficiency [-]
+    E_RHO_OX,  # liquid densities [kg/m³], oxidiser and fuel
     E_RHO_FU,
-    E_MU_OX,
+    E_MU_OX,  # liquid viscosities [Pa·s]
     E_MU_FU,
-    E_VT_OX,
+    E_VT_OX,  # tank volumes [m³]
     E_VT_FU,
-    E_CDA_V_OX,
+    E_CDA_V_OX,  # pressurant venturis' Cd·A [m²]
     E_CDA_V_FU,
-    E_R_GAS,
-    E_GAMMA_GAS,
-    E_V_PR,
-    E_M_PR0,
-    E_T_PR0,
-    E_P_REG,
-    E_T_OPEN,
-    E_LNPC0,
+    E_R_GAS,  # pressurant gas constant [J/(kg·K)]
+    E_GAMMA_GAS,  # pressurant ratio of specific heats [-]
+    E_V_PR,  # bottle volume [m³]
+    E_M_PR0,  # bottle gas mass at ignition [kg]
+    E_T_PR0,  # bottle gas temperature at ignition [K]
+    E_P_REG,  # regulator set pressure [Pa]
+    E_T_OPEN,  # main-valve opening time [s] (0: open at once)
+    E_LNPC0,  # CEA table grid: ln P_c first and last [ln Pa], count,
     E_LNPC1,
     E_NPC,
-    E_MR0,
+    E_MR0,  # then O/F first and last [-], count
     E_MR1,
     E_NMR,
-    E_M_DRY,
+    E_M_DRY,  # dry vehicle mass [kg], CG [m from the tip], Ixx, Iyy about its CG [kg·m²]
     E_X_DRY,
     E_IXX_DRY,
     E_IYY_DRY,
-    E_X_PR,
-    E_X_TOP_OX,
+    E_X_PR,  # bottle station [m from the tip]
+    E_X_TOP_OX,  # tank top (fore end) stations [m from the tip]
     E_X_TOP_FU,
 ) = range(32)
-N_ENG = 32
+N_ENG = E_X_TOP_FU + 1
 
 PC_MIN = 1.0e3  # Pa: below this the chamber is considered unlit
 _PC_RTOL = 1e-9  # relative; the flows then balance to ~1e-9 of the total
 
-# --- engine auxiliary outputs ---------------------------------------------------------------
+# --- engine outputs ea (N_EA floats: work[W_ENGINE : W_ENGINE + W_ENGINE_N]) ------------------
 (
-    EA_THRUST,
-    EA_MDOT,
-    EA_PC,
-    EA_OF,
-    EA_P_OX,
+    EA_THRUST,  # thrust [N]
+    EA_MDOT,  # propellant mass flow into the chamber [kg/s]
+    EA_PC,  # chamber pressure [Pa] (0 unlit)
+    EA_OF,  # mixture ratio [-]
+    EA_P_OX,  # oxidiser and fuel tank (ullage) pressures [Pa]
     EA_P_FU,
-    EA_P_PR,
-    EA_P_REG,
-    EA_MDOT_OX,
+    EA_P_PR,  # bottle pressure [Pa]
+    EA_P_REG,  # regulator outlet pressure [Pa]
+    EA_MDOT_OX,  # oxidiser and fuel mass flows [kg/s]
     EA_MDOT_FU,
-    EA_PE,
-    EA_SEPARATED,
-    EA_RESIDUAL,
-    EA_CHOKED_OX,
+    EA_PE,  # nozzle exit pressure [Pa]
+    EA_SEPARATED,  # 1 when the nozzle flow separates (Summerfield), else 0
+    EA_RESIDUAL,  # chamber-pressure solve residual [kg/s]
+    EA_CHOKED_OX,  # 1 when that tank's pressurant venturi is choked, else 0
     EA_CHOKED_FU,
-    EA_MV_OX,
+    EA_MV_OX,  # pressurant mass flows into the oxidiser and fuel tanks [kg/s]
     EA_MV_FU,
 ) = range(17)
-N_EA = 17
+N_EA = EA_MV_FU + 1
+
+# --- chamber-pressure solver state (``wk``: work[W_CHAMBER : W_CHAMBER + W_CHAMBER_N]) --------
+# Kept between right-hand-side calls: each call warm-starts from the previous one's solution.
+(
+    SW_PC,  # previous chamber pressure [Pa] (warm start of the solve; 0 before the first)
+    SW_MDOT_OX,  # line mass flows [kg/s] at the last residual evaluated
+    SW_MDOT_FU,
+    SW_MACH_E,  # exit-Mach guess handed to the nozzle [-]; nothing writes it: 0, no guess
+    SW_N_OX,  # the lines' local loss exponents n = d ln ΔP / d ln ṁ [-]
+    SW_N_FU,
+    SW_X_OX,  # the lines' Colebrook roots 1/√f [-] (warm start of the friction solve)
+    SW_X_FU,
+) = range(8)
+N_SOLVER_WORK = SW_X_FU + 1
+
+# --- liquid_mass_properties output ---------------------------------------------------------------
+# Mass [kg], CG [m from the tip], Ixx, Iyy about the CG [kg·m²]: the order of the flight's
+# thrust/mass row M_MASS … M_IYY, which dynamics.rhs hands it as ``out`` (test_layout checks).
+LMP_MASS, LMP_CG, LMP_IXX, LMP_IYY = range(4)
+N_LMP = LMP_IYY + 1
+N_TANK_COLS = T_SURFACE + 1  # one row of a tank table (its scratch needs this many floats)
+
+# The flight's work array reserves a block for each of these layouts (flight/layout.py, which
+# cannot import this module: it is imported by it). A layout that outgrew its block would write
+# into the next block without any error, so it fails here, at import, instead.
+if N_SOLVER_WORK != W_CHAMBER_N or N_EA != W_ENGINE_N or N_TANK_COLS != W_LIQUID_N:
+    raise ImportError(
+        "flight/layout.py's engine work blocks do not match propulsion/engine.py's layouts: "
+        f"W_CHAMBER_N {W_CHAMBER_N} vs N_SOLVER_WORK {N_SOLVER_WORK}, W_ENGINE_N {W_ENGINE_N} "
+        f"vs N_EA {N_EA}, W_LIQUID_N {W_LIQUID_N} vs N_TANK_COLS {N_TANK_COLS}"
+    )
 
 
 @dataclass(frozen=True)
 class EngineArrays:
-    """Flat arrays for the compiled engine: parameters, packed lines (2, 6), tank tables
-    (2, rows, 5) for oxidiser and fuel, CEA chamber table (4, n_pc, n_mr), initial extra states."""
+    """Flat arrays for the compiled engine: parameters (N_ENG, the E_* slots), packed lines
+    (2, LINE_N_PARAMS) and tank tables (2, rows, N_TANK_COLS), rows PROP_OX and PROP_FU, the CEA
+    chamber table (N_PROPS, n_pc, n_mr), and the initial engine states (N_ENGINE_STATES, the
+    flight's y[N_RIGID:], indexed Y_* - N_RIGID)."""
 
     eng: np.ndarray
     lines: np.ndarray
@@ -191,19 +246,19 @@ def engine_arrays(
     e[E_X_PR] = pr.station
     e[E_X_TOP_OX] = ox.tank.fore_station
     e[E_X_TOP_FU] = fu.tank.fore_station
+    # Rows PROP_OX, PROP_FU.
     tanks = np.stack(
         [liquid_table(ox.tank, ox.density, m_ox), liquid_table(fu.tank, fu.density, m_fu)]
     )
-    y0 = np.zeros(N_ENGINE_STATES)
-    y0[Y_MOX - 13], y0[Y_MFU - 13], y0[Y_MPR - 13] = m_ox, m_fu, e[E_M_PR0]
-    for k, prop, m_liq in ((0, ox, m_ox), (1, fu, m_fu)):
+    lines = np.stack([_line(ox.line), _line(fu.line)])
+    y0 = np.zeros(N_ENGINE_STATES)  # the flight's y[N_RIGID:]
+    y0[Y_MOX - N_RIGID], y0[Y_MFU - N_RIGID], y0[Y_MPR - N_RIGID] = m_ox, m_fu, e[E_M_PR0]
+    for prop, m_liq, i_mass, i_temp in ((ox, m_ox, Y_MUOX, Y_TUOX), (fu, m_fu, Y_MUFU, Y_TUFU)):
         t_u = prop.ullage_temperature or pr.temperature
         v_u = tank_volume(prop.tank) - m_liq / prop.density
-        y0[Y_MUOX - 13 + 2 * k] = prop.tank_pressure * v_u / (r_gas * t_u)
-        y0[Y_TUOX - 13 + 2 * k] = t_u
-    return EngineArrays(
-        e, np.stack([_line(ox.line), _line(fu.line)]), tanks, np.ascontiguousarray(table.props), y0
-    )
+        y0[i_mass - N_RIGID] = prop.tank_pressure * v_u / (r_gas * t_u)
+        y0[i_temp - N_RIGID] = t_u
+    return EngineArrays(e, lines, tanks, np.ascontiguousarray(table.props), y0)
 
 
 # ------------------------------------------------------------------------------ compiled part
@@ -216,10 +271,10 @@ def chamber_properties(eng, cea, pc, mr):
     i, a = _cell(lp, eng[E_LNPC0], eng[E_LNPC1], int(eng[E_NPC]))
     j, b = _cell(mr, eng[E_MR0], eng[E_MR1], int(eng[E_NMR]))
     return (
-        _bilinear(cea, 0, i, j, a, b),
-        _bilinear(cea, 1, i, j, a, b),
-        _bilinear(cea, 2, i, j, a, b),
-        _bilinear(cea, 3, i, j, a, b),
+        _bilinear(cea, PROP_T, i, j, a, b),
+        _bilinear(cea, PROP_GAMMA, i, j, a, b),
+        _bilinear(cea, PROP_R, i, j, a, b),
+        _bilinear(cea, PROP_CSTAR, i, j, a, b),
     )
 
 
@@ -265,7 +320,7 @@ def _cstar(eng, cea, pc, mr):
     lp = math.log(pc) if pc > 0.0 else -1.0e300
     i, a = _cell(lp, eng[E_LNPC0], eng[E_LNPC1], int(eng[E_NPC]))
     j, b = _cell(mr, eng[E_MR0], eng[E_MR1], int(eng[E_NMR]))
-    return _bilinear(cea, 3, i, j, a, b)
+    return _bilinear(cea, PROP_CSTAR, i, j, a, b)
 
 
 @njit(cache=True)
@@ -276,8 +331,8 @@ def _cstar_grad(eng, cea, pc, mr):
     lp = math.log(pc)
     i, a = _cell(lp, eng[E_LNPC0], eng[E_LNPC1], npc)
     j, b = _cell(mr, eng[E_MR0], eng[E_MR1], nmr)
-    c00, c10 = cea[3, i, j], cea[3, i + 1, j]
-    c01, c11 = cea[3, i, j + 1], cea[3, i + 1, j + 1]
+    c00, c10 = cea[PROP_CSTAR, i, j], cea[PROP_CSTAR, i + 1, j]
+    c01, c11 = cea[PROP_CSTAR, i, j + 1], cea[PROP_CSTAR, i + 1, j + 1]
     c = (1.0 - b) * ((1.0 - a) * c00 + a * c10) + b * ((1.0 - a) * c01 + a * c11)
     dc_da = (1.0 - b) * (c10 - c00) + b * (c11 - c01)
     dc_db = (1.0 - a) * (c01 - c00) + a * (c11 - c10)
@@ -299,7 +354,7 @@ def line_flow(
     one or two evaluations from a warm start (``guess``)."""
     if dp <= 0.0:
         return 0.0, 2.0, x_guess
-    quad = params[0] + params[1] + params[2]
+    quad = params[LINE_INJ_COEF] + params[LINE_VALVE_COEF] + params[LINE_MINOR_COEF]
     m = guess
     if not m > 0.0:
         m = math.sqrt(dp * rho / quad) if quad > 0.0 else 1e-3
@@ -323,36 +378,37 @@ def line_flow(
 
 @njit(cache=True)
 def _residual(pc, p_ox, p_fu, s2, eng, lines, cea, wk):
-    """Line flows minus nozzle flow at chamber pressure pc; line flows stored in wk[1], wk[2]."""
-    m_ox, n_ox, wk[6] = line_flow(
-        s2 * (p_ox - pc), eng[E_RHO_OX], eng[E_MU_OX], lines[0], wk[1], wk[6]
+    """Line flows minus nozzle flow at chamber pressure pc [kg/s]; the line flows, exponents and
+    Colebrook roots go to wk's SW_* slots."""
+    m_ox, n_ox, wk[SW_X_OX] = line_flow(
+        s2 * (p_ox - pc), eng[E_RHO_OX], eng[E_MU_OX], lines[PROP_OX], wk[SW_MDOT_OX], wk[SW_X_OX]
     )
-    m_fu, n_fu, wk[7] = line_flow(
-        s2 * (p_fu - pc), eng[E_RHO_FU], eng[E_MU_FU], lines[1], wk[2], wk[7]
+    m_fu, n_fu, wk[SW_X_FU] = line_flow(
+        s2 * (p_fu - pc), eng[E_RHO_FU], eng[E_MU_FU], lines[PROP_FU], wk[SW_MDOT_FU], wk[SW_X_FU]
     )
     if m_ox > 0.0:
-        wk[1] = m_ox
+        wk[SW_MDOT_OX] = m_ox
     if m_fu > 0.0:
-        wk[2] = m_fu
-    wk[4] = n_ox
-    wk[5] = n_fu
+        wk[SW_MDOT_FU] = m_fu
+    wk[SW_N_OX] = n_ox
+    wk[SW_N_FU] = n_fu
     mr = m_ox / m_fu if m_fu > 0.0 else eng[E_MR1]
     return m_ox + m_fu - pc * eng[E_AT] / _cstar(eng, cea, pc, mr)
 
 
 @njit(cache=True)
 def solve_chamber(p_ox, p_fu, s2, eng, lines, cea, wk):
-    """Chamber pressure [Pa] balancing feed and nozzle flows; wk[0] holds the previous solution
-    (warm start), wk[1:3] the line flows, wk[4:6] the lines' local exponents, wk[6:8] their
-    Colebrook roots. Returns (pc, residual [kg/s]); pc = 0 when the tanks
-    cannot push any flow into a lit chamber."""
+    """Chamber pressure [Pa] balancing feed and nozzle flows. ``wk`` is the solver state
+    (N_SOLVER_WORK floats, SW_* slots): wk[SW_PC] the previous solution (warm start), then the
+    line flows, the lines' local exponents and their Colebrook roots. Returns
+    (pc, residual [kg/s]); pc = 0 when the tanks cannot push any flow into a lit chamber."""
     hi = min(p_ox, p_fu)
     if hi <= PC_MIN:
-        wk[1] = 0.0
-        wk[2] = 0.0
+        wk[SW_MDOT_OX] = 0.0
+        wk[SW_MDOT_FU] = 0.0
         return 0.0, 0.0
     lo = PC_MIN
-    g = wk[0]
+    g = wk[SW_PC]
     # Fast path: Newton from the previous solution. Locally ΔP ∝ ṁⁿ on each line, so
     # dṁ/dP_c = −ṁ/(n (p_tank − P_c)); the nozzle adds −A_t/c*. Two or three iterations reach
     # the tolerance along a trajectory; anything unusual falls back to the bracketed search.
@@ -360,14 +416,14 @@ def solve_chamber(p_ox, p_fu, s2, eng, lines, cea, wk):
         pc = g
         for _ in range(6):
             f = _residual(pc, p_ox, p_fu, s2, eng, lines, cea, wk)
-            m_ox, m_fu = wk[1], wk[2]
+            m_ox, m_fu = wk[SW_MDOT_OX], wk[SW_MDOT_FU]
             if not (m_ox > 0.0 and m_fu > 0.0):
                 break
             # Exact slope: line flows fall as ṁ/(n Δp); the nozzle flow P_c·A_t/c* changes with
             # P_c directly and through c*(P_c, O/F), O/F moving as the two lines respond
             # differently. Newton is then quadratic: two evaluations along a trajectory.
-            dox = -m_ox / (wk[4] * (p_ox - pc))
-            dfu = -m_fu / (wk[5] * (p_fu - pc))
+            dox = -m_ox / (wk[SW_N_OX] * (p_ox - pc))
+            dfu = -m_fu / (wk[SW_N_FU] * (p_fu - pc))
             mr = m_ox / m_fu
             cs, dc_dp, dc_dmr = _cstar_grad(eng, cea, pc, mr)
             dmr = mr * (dox / m_ox - dfu / m_fu)
@@ -376,7 +432,7 @@ def solve_chamber(p_ox, p_fu, s2, eng, lines, cea, wk):
             step = -f / slope
             if abs(step) <= _PC_RTOL * pc:
                 # pc already meets the tolerance; the line flows in wk belong to it.
-                wk[0] = pc
+                wk[SW_PC] = pc
                 return pc, f
             pc_new = pc + step
             if not (lo < pc_new < hi) or not math.isfinite(pc_new):
@@ -396,7 +452,7 @@ def solve_chamber(p_ox, p_fu, s2, eng, lines, cea, wk):
         if flo <= 0.0:
             return 0.0, 0.0
         if fhi >= 0.0:
-            wk[0] = hi
+            wk[SW_PC] = hi
             return hi, fhi
     side = 0
     pc = 0.5 * (lo + hi)
@@ -418,13 +474,15 @@ def solve_chamber(p_ox, p_fu, s2, eng, lines, cea, wk):
             side = 1
         if hi - lo <= _PC_RTOL * hi:
             break
-    wk[0] = pc
+    wk[SW_PC] = pc
     return pc, fpc
 
 
 @njit(cache=True)
 def engine_rhs(t, y, running, p_amb, eng, lines, tanks, cea, dydt, ea, wk):
-    """Engine state derivatives into dydt[13:20] and engine outputs into ``ea`` (EA_* layout).
+    """Engine state derivatives into dydt[Y_MOX … Y_TUFU] and engine outputs into ``ea``
+    (N_EA floats, EA_* slots); ``wk`` is the chamber solver's state (SW_* slots), kept between
+    calls. ``y`` and ``dydt`` are the flight's whole state vector and its derivative.
 
     ``running``: the main valves are open (rail and powered phases)."""
     r_gas = eng[E_R_GAS]
@@ -454,12 +512,22 @@ def engine_rhs(t, y, running, p_amb, eng, lines, tanks, cea, dydt, ea, wk):
             s = 0.05 + 0.95 * t / eng[E_T_OPEN]
         pc, resid = solve_chamber(p_ox, p_fu, s * s, eng, lines, cea, wk)
         if pc > 0.0:
-            md_ox = wk[1]
-            md_fu = wk[2]
+            md_ox = wk[SW_MDOT_OX]
+            md_fu = wk[SW_MDOT_FU]
             mr = md_ox / md_fu
             tc, g, rc, cstar = chamber_properties(eng, cea, pc, mr)
             thrust, _md, pe, sep = nozzle_thrust(
-                pc, g, rc, tc, cstar, eng[E_AT], eng[E_AE], eng[E_ETA_M], eng[E_ETA_K], p_amb, wk[3]
+                pc,
+                g,
+                rc,
+                tc,
+                cstar,
+                eng[E_AT],
+                eng[E_AE],
+                eng[E_ETA_M],
+                eng[E_ETA_K],
+                p_amb,
+                wk[SW_MACH_E],
             )
             if thrust < 0.0:
                 thrust = 0.0
@@ -494,12 +562,13 @@ def engine_rhs(t, y, running, p_amb, eng, lines, tanks, cea, dydt, ea, wk):
 def liquid_mass_properties(y, eng, tanks, out, tmp):
     """Mass [kg], CG [m from the tip], Ixx, Iyy about the CG [kg·m²] of the dry vehicle plus the
     two liquid columns, the bottle gas (at the bottle) and the ullage gas (midway between the
-    tank top and the liquid surface), Eq. 3.159; out[0:4]. ``tmp`` is scratch (≥ 5)."""
+    tank top and the liquid surface), Eq. 3.159, into out[LMP_*] (N_LMP floats). ``y`` is the
+    flight's whole state vector; ``tmp`` is scratch for one tank row (≥ N_TANK_COLS floats)."""
     m = eng[E_M_DRY]
     mx = m * eng[E_X_DRY]
     parts_m = 0.0
     # First pass: mass and first moment.
-    liquid_props_at(tanks, 0, max(y[Y_MOX], 0.0), tmp)
+    liquid_props_at(tanks, PROP_OX, max(y[Y_MOX], 0.0), tmp)
     m_ox, x_ox, iyy_ox, ixx_ox, s_ox = (
         max(y[Y_MOX], 0.0),
         tmp[T_CG],
@@ -507,7 +576,7 @@ def liquid_mass_properties(y, eng, tanks, out, tmp):
         tmp[T_IXX],
         tmp[T_SURFACE],
     )
-    liquid_props_at(tanks, 1, max(y[Y_MFU], 0.0), tmp)
+    liquid_props_at(tanks, PROP_FU, max(y[Y_MFU], 0.0), tmp)
     m_fu, x_fu, iyy_fu, ixx_fu, s_fu = (
         max(y[Y_MFU], 0.0),
         tmp[T_CG],
@@ -536,7 +605,7 @@ def liquid_mass_properties(y, eng, tanks, out, tmp):
         + m_uo * (x_uo - cg) ** 2
         + m_uf * (x_uf - cg) ** 2
     )
-    out[0] = m
-    out[1] = cg
-    out[2] = eng[E_IXX_DRY] + ixx_ox + ixx_fu
-    out[3] = iyy
+    out[LMP_MASS] = m
+    out[LMP_CG] = cg
+    out[LMP_IXX] = eng[E_IXX_DRY] + ixx_ox + ixx_fu
+    out[LMP_IYY] = iyy

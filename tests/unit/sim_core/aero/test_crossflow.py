@@ -160,12 +160,10 @@ def test_flight_core_applies_the_crossflow_force_at_the_planform_centroid():
     t = 60.0  # coasting: no thrust, burnt-out mass
     out = {}
     for k in (0.0, par[L.P_CF]):
-        model = list(prep.model)
-        p = par.copy()
-        p[L.P_CF] = k
-        model[0] = p
+        model = prep.model._replace(par=par.copy())
+        model.par[L.P_CF] = k
         dydt, aux, work = np.zeros(y.size), np.zeros(L.N_AUX), np.zeros(L.WORK_SIZE)
-        rhs(t, y, L.COAST, np.zeros(PH_SIZE), tuple(model), dydt, aux, work)
+        rhs(t, y, L.COAST, np.zeros(PH_SIZE), model, dydt, aux, work)
         out[k] = (dydt.copy(), aux.copy())
     (d0, a0), (d1, _) = out[0.0], out[par[L.P_CF]]
     qdyn = a0[L.X_Q]
