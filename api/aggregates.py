@@ -21,16 +21,24 @@ from api.auth import read_access
 from api.errors_http import not_found
 from api.schemas import ID_MAX
 from db.models import Campaign, Run, Snapshot
+from db.queries import finished_dispersed_runs, finished_run_count
 from db.session import session_scope
-from worker.records import json_safe
-from worker.snapshot import INTERVAL_COLUMNS, sequential_plan
+from sim_core.jsonsafe import json_safe
+from worker.snapshot import sequential_plan
 
 router = APIRouter(tags=["campaigns"])
 
-HISTOGRAM_COLUMNS = INTERVAL_COLUMNS + (
-    "time_to_apogee_s",
-    "burnout_altitude_m",
-)
+#: Outputs with a histogram besides those with an interval in the snapshot.
+MORE_HISTOGRAMS = ("time_to_apogee_s", "burnout_altitude_m")
+
+
+def histogram_columns() -> tuple[str, ...]:
+    """The summary outputs with a histogram: those the snapshot gives an interval
+    (``sim_core.qualify.snapshot.INTERVAL_KEYS``, imported with the statistics on first use),
+    then :data:`MORE_HISTOGRAMS`."""
+    from sim_core.qualify.snapshot import INTERVAL_KEYS
+
+    return INTERVAL_KEYS + MORE_HISTOGRAMS
 
 
 def _histogram(values: np.ndarray, success: np.ndarray, bins: int) -> dict[str, Any] | None:
@@ -51,7 +59,9 @@ def _histogram(values: np.ndarray, success: np.ndarray, bins: int) -> dict[str, 
     }
 
 
-def _thresholds(criteria: dict[str, Any] | None) -> dict[str, Any]:
+def thresholds(criteria: dict[str, Any] | None) -> dict[str, Any]:
+    """The mission's limits on the summary outputs (``{"min"}`` / ``{"max"}`` per output) and its
+    landing zone, for reference lines."""
     c = criteria or {}
     out: dict[str, Any] = {}
     if c.get("min_apogee_m") is not None:
@@ -105,23 +115,19 @@ def _risk_series(s: Session, c: Campaign) -> dict[str, Any]:
 def _compute(campaign_id: int, finished: int, snaps: int, bins: int, max_points: int) -> dict:
     with session_scope() as s:
         c = s.get(Campaign, campaign_id)
-        cols = [Run.index, Run.outcome, Run.status] + [getattr(Run, k) for k in HISTOGRAM_COLUMNS]
-        rows = list(
-            s.execute(
-                select(*cols)
-                .where(
-                    Run.campaign_id == campaign_id,
-                    Run.rerun_number == 0,
-                    Run.index >= 1,
-                    Run.status.in_(("done", "error")),
-                )
-                .order_by(Run.index)
-            )
+        columns = histogram_columns()
+        rows = finished_dispersed_runs(
+            s,
+            campaign_id,
+            Run.index,
+            Run.outcome,
+            Run.status,
+            *(getattr(Run, k) for k in columns),
         )
         success = np.array([r.outcome == "success" for r in rows], dtype=bool)
         data = {
             k: np.array([math.nan if getattr(r, k) is None else getattr(r, k) for r in rows])
-            for k in HISTOGRAM_COLUMNS
+            for k in columns
         }
         histograms = {k: h for k, v in data.items() if (h := _histogram(v, success, bins))}
         step = max(1, math.ceil(len(rows) / max_points))
@@ -145,7 +151,7 @@ def _compute(campaign_id: int, finished: int, snaps: int, bins: int, max_points:
                 "landing_ellipses": snap.get("landing_ellipses", []),
                 "intervals": snap.get("intervals", {}),
                 "risk_vs_runs": _risk_series(s, c),
-                "thresholds": _thresholds(c.config.get("criteria")),
+                "thresholds": thresholds(c.config.get("criteria")),
                 "failure_reasons": snap.get("failure_reasons", {}),
                 "verdict": snap.get("verdict"),
             }
@@ -163,15 +169,9 @@ def aggregates(
         c = s.get(Campaign, campaign_id)
         if c is None:
             raise not_found("campaign", campaign_id)
-        finished = s.scalar(
-            select(func.count()).where(
-                Run.campaign_id == campaign_id,
-                Run.rerun_number == 0,
-                Run.status.in_(("done", "error")),
-            )
-        )
+        finished = finished_run_count(s, campaign_id)
         snaps = s.scalar(select(func.count()).where(Snapshot.campaign_id == campaign_id))
         status = c.status
-    out = dict(_compute(campaign_id, int(finished or 0), int(snaps or 0), bins, max_points))
+    out = dict(_compute(campaign_id, finished, int(snaps or 0), bins, max_points))
     out["status"] = status
     return out

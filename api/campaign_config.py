@@ -8,11 +8,11 @@ reproducible from its row alone.
 from __future__ import annotations
 
 import dataclasses
-import math
 import secrets
 from typing import Any
 
 from api.schemas import ACTIVE_LEARNING_FIELDS, CampaignCreate
+from api.sweep_config import sweep_config
 from api.validation import (
     check_weather,
     field_error,
@@ -22,68 +22,12 @@ from api.validation import (
 )
 from db.models import Vehicle
 from db.settings import Settings
+from db.vehicle_files import is_file_reference
 
 DEFAULT_FIXED_RUNS = 200
 DEFAULT_SEQUENTIAL_WAVE = 50
 DEFAULT_ACTIVE_LEARNING_RUNS = 501  # at most 500 chosen flights + the nominal run 0
 MAX_POPULATION_VALUES = 40_000_000  # population points × input dimensions (320 MB of floats)
-
-
-def _flight_options(raw: dict[str, Any] | None) -> dict[str, Any]:
-    """The request's flight_options, checked by the flight core's own rules (``FlightOptions``
-    builds them and refuses bad values): returned as given for the worker, or a 422 naming each
-    bad ``body.flight_options.<field>``. JSON types are checked strictly first: booleans and
-    strings are not numbers, ``max_points`` and the budgets are integers."""
-    from sim_core import FlightOptions, FlightOptionsError
-
-    if not raw:
-        return {}
-    names = {f.name for f in dataclasses.fields(FlightOptions)}
-    integers = ("max_points", "max_steps", "max_rhs_evals")
-    errors = []
-
-    def bad(key: str, msg: str) -> None:
-        errors.append(field_error(["body", "flight_options", key], msg))
-
-    for key, value in raw.items():
-        if key not in names:
-            bad(key, "unknown flight option")
-        elif key == "parachutes":
-            if value is not None and not (
-                isinstance(value, list) and all(isinstance(v, str) for v in value)
-            ):
-                bad(key, "a list of names")
-        elif key == "earth_rotation":
-            if not isinstance(value, bool):
-                bad(key, "must be a boolean")
-        elif key == "gravity":
-            if not isinstance(value, str):
-                bad(key, "inverse_square|constant")
-        elif key in integers:
-            if not (value is None and key != "max_points") and (
-                not isinstance(value, int) or isinstance(value, bool)
-            ):
-                bad(key, "must be an integer")
-        elif (
-            not isinstance(value, int | float)
-            or isinstance(value, bool)
-            or (isinstance(value, float) and not math.isfinite(value))
-        ):
-            bad(key, "must be a finite number")
-    # The values that passed are checked together (ranges, min_step_s < max_step_s), so one
-    # response names every bad field.
-    reported = {e["loc"][2] for e in errors}
-    opts = {k: v for k, v in raw.items() if k in names and k not in reported}
-    if opts.get("parachutes") is not None:
-        opts["parachutes"] = tuple(opts["parachutes"])
-    try:
-        FlightOptions(**opts)
-    except FlightOptionsError as exc:
-        for name, msg in exc.errors:
-            bad(name, msg)
-    if errors:
-        raise unprocessable(errors)
-    return dict(raw)
 
 
 def _entry_errors(raw: Any) -> list[dict[str, Any]]:
@@ -115,7 +59,6 @@ def _spec(
     load it from the campaign's files (``api.validation.check_weather``); every target exists in
     the vehicle, and none is a file reference (another value would name a file that was not
     stored with the vehicle, or one outside its folder)."""
-    from db.vehicle_files import is_file_reference
     from sim_core.atmosphere.weather_source import WeatherOptionError
     from sim_core.montecarlo import spec_from
     from sim_core.qualify.sampling import resolve_run
@@ -340,8 +283,6 @@ def build_config(
     if req.kind == "optimization":
         return _optimization(req, vehicle_row, settings)
     if req.kind == "sweep":
-        from api.sweep_config import sweep_config
-
         return sweep_config(req, vehicle_row, settings)
     seed = req.seed if req.seed is not None else secrets.randbits(63)
     vehicle_dict = dict(vehicle_row.data)
@@ -354,7 +295,7 @@ def build_config(
     vehicle, _ = validate_vehicle(vehicle_dict, vehicle_row.files, mission_loc=mission_loc)
     mission = mission_dict(vehicle)
     requirement = _requirement(req, mission)
-    options = _flight_options(req.flight_options)
+    options = req.flight_options_config()  # checked by the flight core when the request was read
     spec = _spec(req, vehicle_dict, seed, vehicle, vehicle_row.files or {})
     cap = settings.max_runs_per_campaign
     if req.stopping.rule == "sequential":

@@ -16,14 +16,14 @@ from typing import Annotated, Any
 
 import numpy as np
 from fastapi import APIRouter, Depends, HTTPException, Path, Query
-from sqlalchemy import func, select
 
 from api.auth import read_access
 from api.errors_http import not_found
 from api.schemas import ID_MAX
 from db.models import Campaign, Run
+from db.queries import finished_dispersed_runs, finished_run_count
 from db.session import session_scope
-from worker.records import json_safe
+from sim_core.jsonsafe import json_safe
 
 router = APIRouter(tags=["campaigns"])
 
@@ -87,12 +87,12 @@ def feature_units(config: dict[str, Any], names: list[str]) -> dict[str, str]:
         elif d.get("kind") == "relative":
             key = target.rsplit(".", 1)[-1]
             native = u.key_unit(key)
-            unit = _SI_UNIT.get(u.dimension(native), "") if native else _guess_si(key)
+            unit = _SI_UNIT.get(u.dimension(native), "") if native else guess_si_unit(key)
         out[name] = unit
     return out
 
 
-def _guess_si(key: str) -> str:
+def guess_si_unit(key: str) -> str:
     """SI unit of a vehicle field from its name, for relative dispersions of bare SI numbers."""
     for word, unit in (
         ("pressure", "Pa"),
@@ -115,14 +115,7 @@ def _finished(campaign_id: int) -> tuple[int, dict[str, Any]]:
             raise not_found("campaign", campaign_id)
         if c.kind != "monte_carlo":
             raise HTTPException(409, f"campaign {campaign_id} is a {c.kind} campaign")
-        n = s.scalar(
-            select(func.count()).where(
-                Run.campaign_id == campaign_id,
-                Run.rerun_number == 0,
-                Run.status.in_(("done", "error")),
-            )
-        )
-        return int(n or 0), dict(c.config or {})
+        return finished_run_count(s, campaign_id), dict(c.config or {})
 
 
 @functools.lru_cache(maxsize=16)
@@ -132,18 +125,7 @@ def _load(campaign_id: int, finished: int) -> _Runs:
     cols += [getattr(Run, k) for k in SENSITIVITY_OUTPUTS if k != "success"]
     with session_scope() as s:
         config = dict(s.get(Campaign, campaign_id).config or {})
-        rows = list(
-            s.execute(
-                select(*cols)
-                .where(
-                    Run.campaign_id == campaign_id,
-                    Run.rerun_number == 0,
-                    Run.index >= 1,
-                    Run.status.in_(("done", "error")),
-                )
-                .order_by(Run.index)
-            )
-        )
+        rows = finished_dispersed_runs(s, campaign_id, *cols)
     feats = [((r.inputs or {}).get("features") or {}) for r in rows]
     names = sorted({k for f in feats for k in f})
     x = np.array([[_number(f.get(k)) for k in names] for f in feats], dtype=float).reshape(

@@ -23,6 +23,7 @@ from fastapi.utils import is_body_allowed_for_status_code
 from sqlalchemy import exc as sa_exc
 from starlette.exceptions import HTTPException as StarletteHTTPException
 
+from api.auth import read_access, require_token
 from api.schemas import ErrorOut, ValidationErrorOut, scrub
 
 log = logging.getLogger("karman.api")
@@ -197,8 +198,6 @@ def _error(description: str) -> dict[str, Any]:
 
 def route_errors(route: APIRoute) -> dict[int, dict[str, Any]]:
     """The error answers ``route`` can give, by status code."""
-    from api.auth import read_access, require_token
-
     deps = {d.dependency for d in route.dependencies}
     dependant = route.dependant
     has_params = bool(

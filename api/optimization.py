@@ -16,7 +16,8 @@ from api.errors_http import not_found
 from api.schemas import ID_MAX
 from db.models import Campaign, Proposal
 from db.session import session_scope
-from worker.records import json_safe
+from sim_core.jsonsafe import json_safe
+from worker.optimization import space
 
 router = APIRouter(tags=["campaigns"])
 
@@ -64,8 +65,6 @@ def optimization(campaign_id: int = Path(ge=1, le=ID_MAX)) -> dict[str, Any]:
 
 
 def _variables() -> list[dict[str, Any]]:
-    from worker.optimization import space
-
     return [
         {"name": v.name, "low": v.low, "high": v.high, "unit": v.unit} for v in space().variables
     ]

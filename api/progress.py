@@ -9,7 +9,7 @@ from sqlalchemy.orm import Session
 
 from api.schemas import CampaignOut, Counts
 from db.models import Campaign, Run, utcnow
-from worker.controller import counts as live_counts
+from worker.runs import counts as live_counts
 
 RATE_WINDOW_S = 30.0
 

@@ -18,10 +18,11 @@ from api.auth import read_access
 from api.errors_http import not_found
 from api.schemas import ID_MAX
 from db.models import Campaign, Run, Snapshot
+from db.queries import finished_dispersed_runs
 from db.session import session_scope
+from sim_core.jsonsafe import json_safe
 from worker.active_learning import AL_KEY
 from worker.context import effective_vehicle
-from worker.records import json_safe
 
 router = APIRouter(tags=["campaigns"])
 
@@ -46,19 +47,15 @@ def _ellipses(snapshot: dict[str, Any]):  # noqa: ANN202
 
 
 def _landings(s, campaign_id: int) -> tuple[np.ndarray, np.ndarray, list[dict]]:  # noqa: ANN001
-    rows = list(
-        s.execute(
-            select(Run.id, Run.index, Run.outcome, Run.landing_east_m, Run.landing_north_m)
-            .where(
-                Run.campaign_id == campaign_id,
-                Run.rerun_number == 0,
-                Run.index >= 1,
-                Run.status.in_(("done", "error")),
-                Run.landing_east_m.is_not(None),
-                Run.landing_north_m.is_not(None),
-            )
-            .order_by(Run.index)
-        )
+    rows = finished_dispersed_runs(
+        s,
+        campaign_id,
+        Run.id,
+        Run.index,
+        Run.outcome,
+        Run.landing_east_m,
+        Run.landing_north_m,
+        where=(Run.landing_east_m.is_not(None), Run.landing_north_m.is_not(None)),
     )
     east = np.array([r.landing_east_m for r in rows], dtype=float)
     north = np.array([r.landing_north_m for r in rows], dtype=float)

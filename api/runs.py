@@ -15,6 +15,7 @@ from pydantic_core import PydanticSerializationError
 from sqlalchemy import String, cast, func, select
 from sqlalchemy.orm import Session
 
+from api import trajectory as reflights
 from api.auth import Credentials, has_valid_token, read_access, require_token
 from api.errors import json_line
 from api.errors_http import not_found
@@ -208,8 +209,6 @@ def get_run(
             raise not_found("run", run_id)
         out = run_out(r, inputs=True)
     if trajectory:
-        from api.trajectory import refly
-
         if not has_valid_token(credentials):
             client = request.client.host if request.client else "unknown"
             wait = REFLY_LIMIT.take(client)
@@ -220,7 +219,7 @@ def get_run(
                     f"{math.ceil(wait)} s, or send the API token (Authorization: Bearer <token>)",
                     headers={"Retry-After": str(math.ceil(wait))},
                 )
-        out.trajectory = refly(out, max_points)
+        out.trajectory = reflights.refly(out, max_points)
     return out
 
 

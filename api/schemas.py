@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from datetime import datetime
 from typing import Any, Literal
@@ -10,11 +11,13 @@ from pydantic import (
     BaseModel,
     ConfigDict,
     Field,
+    RootModel,
     SerializationInfo,
     SerializerFunctionWrapHandler,
     ValidationError,
     field_validator,
     model_serializer,
+    model_validator,
 )
 from pydantic_core import InitErrorDetails, PydanticCustomError, PydanticSerializationError
 
@@ -242,6 +245,83 @@ class OptimizationIn(Strict):
     budget: int = Field(40, ge=1, le=100_000)
 
 
+#: Flight options that are integers (JSON integers only; the budgets may also be null).
+_INTEGER_OPTIONS = ("max_points", "max_steps", "max_rhs_evals")
+
+
+def flight_option_errors(raw: dict[str, Any]) -> list[tuple[str, str]]:
+    """``(field, message)`` for each option of ``raw`` the flight core refuses: unknown names,
+    wrong JSON types (booleans and strings are not numbers, ``max_points`` and the budgets are
+    integers), then the values that passed checked together by ``sim_core.FlightOptions``
+    (ranges, ``min_step_s`` < ``max_step_s``), so one answer names every bad field."""
+    from sim_core import FlightOptions, FlightOptionsError  # the flight core: loaded on first use
+
+    names = {f.name for f in dataclasses.fields(FlightOptions)}
+    errors: list[tuple[str, str]] = []
+    for key, value in raw.items():
+        if key not in names:
+            errors.append((key, "unknown flight option"))
+        elif key == "parachutes":
+            if value is not None and not (
+                isinstance(value, list) and all(isinstance(v, str) for v in value)
+            ):
+                errors.append((key, "a list of names"))
+        elif key == "earth_rotation":
+            if not isinstance(value, bool):
+                errors.append((key, "must be a boolean"))
+        elif key == "gravity":
+            if not isinstance(value, str):
+                errors.append((key, "inverse_square|constant"))
+        elif key in _INTEGER_OPTIONS:
+            if not (value is None and key != "max_points") and (
+                not isinstance(value, int) or isinstance(value, bool)
+            ):
+                errors.append((key, "must be an integer"))
+        elif (
+            not isinstance(value, int | float)
+            or isinstance(value, bool)
+            or (isinstance(value, float) and not math.isfinite(value))
+        ):
+            errors.append((key, "must be a finite number"))
+    reported = {name for name, _ in errors}
+    opts = {k: v for k, v in raw.items() if k in names and k not in reported}
+    if opts.get("parachutes") is not None:
+        opts["parachutes"] = tuple(opts["parachutes"])
+    try:
+        FlightOptions(**opts)
+    except FlightOptionsError as exc:
+        errors.extend(exc.errors)
+    return errors
+
+
+class FlightOptionsIn(RootModel[dict[str, Any]]):
+    """A campaign's flight options: fields of the flight core's ``sim_core.FlightOptions``
+    (tolerances, step limits, the work budget ``max_steps``/``max_rhs_evals``, model multipliers,
+    ``parachutes``…), checked by its own rules when the request is read (each refused field is a
+    422 at ``body.flight_options.<field>``) and stored as given for the workers."""
+
+    @model_validator(mode="after")
+    def _flight_core_accepts(self) -> FlightOptionsIn:
+        errors = flight_option_errors(self.root) if self.root else []
+        if errors:
+            raise ValidationError.from_exception_data(
+                "flight_options",
+                [
+                    InitErrorDetails(
+                        type=PydanticCustomError("value_error", "{message}", {"message": msg}),
+                        loc=(name,),
+                        input=self.root.get(name),
+                    )
+                    for name, msg in errors
+                ],
+            )
+        return self
+
+    def to_config(self) -> dict[str, Any]:
+        """The options as given (what the campaign config stores)."""
+        return dict(self.root)
+
+
 class CampaignCreate(Strict):
     """A campaign request. ``runs`` counts every flight, the nominal run 0 included; statistics
     use the dispersed runs 1..runs−1. Omitted ``dispersions`` take the flight core's default spec
@@ -258,7 +338,7 @@ class CampaignCreate(Strict):
     mission: dict[str, Any] | None = None
     requirement: RequirementIn | None = None
     wave_size: int | None = Field(None, ge=1, le=100_000)
-    flight_options: dict[str, Any] | None = None
+    flight_options: FlightOptionsIn | None = None
     optimization: OptimizationIn | None = None
     sweep: dict[str, Any] | None = None
 
@@ -266,6 +346,10 @@ class CampaignCreate(Strict):
     @classmethod
     def _free_form(cls, v: Any) -> Any:
         return checked(v)
+
+    def flight_options_config(self) -> dict[str, Any]:
+        """The request's flight options as the campaign config stores them (``{}`` for none)."""
+        return self.flight_options.to_config() if self.flight_options is not None else {}
 
     @field_validator("sweep", mode="before")
     @classmethod

@@ -14,6 +14,7 @@ answers the same table as CSV (one line per grid point).
 from __future__ import annotations
 
 import csv
+import functools
 import io
 import math
 from typing import Any, Literal
@@ -22,24 +23,41 @@ from fastapi import APIRouter, Depends, HTTPException, Path
 from fastapi.responses import Response
 from sqlalchemy import select
 
-from api.aggregates import _thresholds
+from api.aggregates import thresholds
 from api.auth import read_access
+from api.dashboard import guess_si_unit
 from api.errors_http import not_found
 from api.schemas import ID_MAX
+from api.sweep_config import vehicle_unit
 from db.models import Campaign, Run
 from db.session import session_scope
-from worker.records import json_safe
-from worker.snapshot import INTERVAL_COLUMNS
+from sim_core.jsonsafe import json_safe
 from worker.sweep import SWEEP_KEY, WEATHER_TARGETS, grid
 
 router = APIRouter(tags=["campaigns"])
 
-#: Summary columns of the runs table in the sweep table.
-COLUMNS = ("apogee_m", *(c for c in INTERVAL_COLUMNS if c != "apogee_m"))
 #: Outputs computed from the columns: the landing point's horizontal distance from the pad.
 DERIVED = ("landing_range_m",)
-OUTPUTS = (*COLUMNS[: COLUMNS.index("landing_north_m") + 1], *DERIVED)
-OUTPUTS += tuple(c for c in COLUMNS if c not in OUTPUTS)
+
+
+@functools.cache
+def columns() -> tuple[str, ...]:
+    """Summary columns of the runs table in the sweep table: those the snapshot gives an interval
+    (``sim_core.qualify.snapshot.INTERVAL_KEYS``, imported with the statistics on first use),
+    apogee first."""
+    from sim_core.qualify.snapshot import INTERVAL_KEYS
+
+    return ("apogee_m", *(c for c in INTERVAL_KEYS if c != "apogee_m"))
+
+
+@functools.cache
+def outputs() -> tuple[str, ...]:
+    """The table's outputs in order: the columns up to the landing point, the derived ones, the
+    rest of the columns."""
+    cols = columns()
+    out = (*cols[: cols.index("landing_north_m") + 1], *DERIVED)
+    return out + tuple(c for c in cols if c not in out)
+
 
 #: SI unit of a dimension of ``sim_core.qualify.units`` (what ``values`` of a vehicle path are in).
 _SI = {
@@ -80,9 +98,7 @@ def input_units(inp: dict[str, Any], vehicle: dict[str, Any] | None) -> dict[str
         return {"unit": unit, "given_unit": requested or unit, "categorical": False}
     native = None
     try:
-        from api.sweep_config import _vehicle_unit
-
-        native = _vehicle_unit(vehicle or {}, target)[0]
+        native = vehicle_unit(vehicle or {}, target)[0]
     except (KeyError, ValueError, TypeError, IndexError):
         native = u.key_unit(key)
     try:
@@ -90,9 +106,7 @@ def input_units(inp: dict[str, Any], vehicle: dict[str, Any] | None) -> dict[str
     except (u.UnitError, KeyError):
         si = None
     if si is None:
-        from api.dashboard import _guess_si
-
-        si = _guess_si(key) or "SI"
+        si = guess_si_unit(key) or "SI"
     return {"unit": si, "given_unit": requested or native or si, "categorical": False}
 
 
@@ -114,7 +128,7 @@ def _last_line(error: str | None) -> str | None:
 def _thresholds_of(criteria: dict[str, Any] | None) -> dict[str, Any]:
     """The mission's limits per output (``{"min"}`` / ``{"max"}``); the landing zone's radius is
     a limit on ``landing_range_m`` when the zone is centred on the pad."""
-    out = {k: v for k, v in _thresholds(criteria).items() if k in OUTPUTS}
+    out = {k: v for k, v in thresholds(criteria).items() if k in outputs()}
     zone = (criteria or {}).get("landing_zone") or {}
     centred = not zone.get("east_m") and not zone.get("north_m")
     if zone.get("radius_m") is not None and centred:
@@ -132,7 +146,7 @@ def _table(campaign_id: int) -> dict[str, Any]:
             raise HTTPException(409, f"campaign {campaign_id} is a {c.kind} campaign")
         inputs = (c.config.get("sweep") or {}).get("inputs") or []
         vehicle = dict(c.vehicle.data) if c.vehicle is not None else None
-        cols = [getattr(Run, k) for k in COLUMNS]
+        cols = [getattr(Run, k) for k in columns()]
         rows = {
             r.index: r
             for r in s.execute(
@@ -155,9 +169,9 @@ def _table(campaign_id: int) -> dict[str, Any]:
                 inp["target"]: inp["given"][inp["values"].index(point[inp["target"]])]
                 for inp in inputs
             }
-            outputs: dict[str, Any] = {k: getattr(r, k) if r else None for k in COLUMNS}
-            outputs["landing_range_m"] = _range(
-                outputs.get("landing_east_m"), outputs.get("landing_north_m")
+            values: dict[str, Any] = {k: getattr(r, k) if r else None for k in columns()}
+            values["landing_range_m"] = _range(
+                values.get("landing_east_m"), values.get("landing_north_m")
             )
             table.append(
                 {
@@ -169,7 +183,7 @@ def _table(campaign_id: int) -> dict[str, Any]:
                     "error": _last_line(r.error) if r else None,
                     "values": ((r.inputs or {}).get(SWEEP_KEY) if r else None) or point,
                     "given": given,
-                    "outputs": {k: outputs[k] for k in OUTPUTS},
+                    "outputs": {k: values[k] for k in outputs()},
                 }
             )
         return json_safe(
@@ -188,7 +202,7 @@ def _table(campaign_id: int) -> dict[str, Any]:
                 ],
                 "weather": (c.config.get("sweep") or {}).get("weather"),
                 "shape": [len(inp["values"]) for inp in inputs],
-                "outputs": list(OUTPUTS),
+                "outputs": list(outputs()),
                 "thresholds": _thresholds_of(c.config.get("criteria")),
                 "rows": table,
             }

@@ -20,36 +20,43 @@ cannot be swept: only the files stored with the vehicle exist for its runs.
 
 from __future__ import annotations
 
+import itertools
 import math
 import secrets
+import tempfile
+from pathlib import Path
 from typing import Any
 
-from api.campaign_config import _flight_options
 from api.schemas import CampaignCreate
 from api.validation import field_error, mission_dict, unprocessable, validate_vehicle
 from db.models import Vehicle
 from db.settings import Settings
-from worker.sweep import WEATHER_TARGETS
+from db.vehicle_files import is_file_reference, write_files
+from worker.context import flight_options as base_options
+from worker.sweep import WEATHER_TARGETS, run_inputs, split
 
 MAX_INPUTS = 2
 MAX_CHECKED_POINTS = 1000  # grid points of a two-input sweep validated one by one
 MAX_POINT_ERRORS = 10  # grid points named in one answer
-SPEED_UNITS = {
-    "m/s": 1.0,
-    "mps": 1.0,
-    "mph": 0.44704,
-    "kt": 0.514444,
-    "km/h": 1 / 3.6,
-    "ft/s": 0.3048,
-}
-ANGLE_UNITS = {"deg": 1.0, "rad": 180.0 / math.pi}
+
+
+def _weather_units(target: str) -> dict[str, float]:
+    """Factor from each unit a weather input's values may be given in to the unit the sweep
+    stores them in (m/s for a wind speed, degrees for a direction), from the project's one unit
+    table (``sim_core.units.UNITS``)."""
+    from sim_core.units import UNITS
+
+    if target.endswith("_mps"):
+        return dict(UNITS["speed"])
+    deg = UNITS["angle"]["deg"]
+    return {unit: factor / deg for unit, factor in UNITS["angle"].items()}
 
 
 def _number(v: Any) -> bool:
     return isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
 
 
-def _vehicle_unit(vehicle: dict, target: str) -> tuple[str | None, bool]:
+def vehicle_unit(vehicle: dict, target: str) -> tuple[str | None, bool]:
     """(unit the file writes ``target`` in (None: SI), whether the field is categorical)."""
     from sim_core.qualify import units as u
     from sim_core.qualify.paths import get_path, last_key
@@ -68,7 +75,6 @@ def _vehicle_unit(vehicle: dict, target: str) -> tuple[str | None, bool]:
 def _resolve_input(
     entry: Any, i: int, vehicle: dict
 ) -> tuple[dict[str, Any] | None, list[dict[str, Any]]]:
-    from db.vehicle_files import is_file_reference
     from sim_core.qualify import units as u
     from sim_core.qualify.spec import MULTIPLIERS, RAIL_TILT_TARGET, RECOVERY_SCENARIOS
 
@@ -94,7 +100,7 @@ def _resolve_input(
         errors.append(field_error([*loc, "values"], "values must not repeat"))
     categorical = False
     if target in WEATHER_TARGETS:
-        table = SPEED_UNITS if target.endswith("_mps") else ANGLE_UNITS
+        table = _weather_units(target)
         if units is not None and units not in table:
             errors.append(field_error([*loc, "units"], f"one of {sorted(table)}"))
             return None, errors
@@ -126,7 +132,7 @@ def _resolve_input(
         convert = lambda v: u.from_si(u.to_si(v, units or native), native)  # noqa: E731
     else:
         try:
-            native, categorical = _vehicle_unit(vehicle, target)
+            native, categorical = vehicle_unit(vehicle, target)
         except (KeyError, ValueError, TypeError, IndexError) as exc:
             msg = str(exc.args[0]) if exc.args else "unknown vehicle path"
             errors.append(field_error([*loc, "target"], f"unknown target {target!r}: {msg}"))
@@ -187,7 +193,6 @@ def _point_problems(vehicle: dict, folder: str, point: dict[str, Any], base: Any
     from sim_core import FlightOptionsError, VehicleError, vehicle_from_dict
     from sim_core.montecarlo import flight_options
     from sim_core.qualify.sampling import RunInputs, apply_inputs
-    from worker.sweep import run_inputs, split
 
     inputs = RunInputs.from_dict(split(run_inputs(vehicle, 0, 0, point))[0])
     try:
@@ -206,13 +211,6 @@ def _grid_errors(
     """422 entries for the grid values a worker could not fly (module docstring): each value
     alone at ``inputs[i].values[j]``, then (when every value passes) each point of a two-input
     grid of at most MAX_CHECKED_POINTS points at ``inputs``."""
-    import itertools
-    import tempfile
-    from pathlib import Path
-
-    from db.vehicle_files import write_files
-    from worker.context import flight_options as base_options
-
     base = base_options({"flight_options": options})
     checked = [(i, e) for i, e in enumerate(inputs) if e["target"] not in WEATHER_TARGETS]
     errors: list[dict[str, Any]] = []
@@ -302,7 +300,7 @@ def sweep_config(
         raise unprocessable(
             [field_error(["body", "runs"], f"a sweep flies its {planned} grid points; omit runs")]
         )
-    options = _flight_options(req.flight_options)
+    options = req.flight_options_config()  # checked by the flight core when the request was read
     grid_errors = _grid_errors(inputs, vehicle_dict, vehicle_row.files or {}, options)
     if grid_errors:
         raise unprocessable(grid_errors)

@@ -15,8 +15,11 @@ from fastapi import HTTPException
 
 from api.schemas import RunOut
 from db.session import session_scope
+from sim_core.jsonsafe import json_safe
+from worker.active_learning import split as split_al
 from worker.context import load_context
-from worker.records import json_safe
+from worker.optimization import scaling_base
+from worker.sweep import run_spec, split
 
 _SLOTS = threading.BoundedSemaphore(2)
 
@@ -47,13 +50,9 @@ def refly(run: RunOut, max_points: int) -> dict[str, Any]:
             return _answer(run, result, max_points)
         stored, spec_dict = run.inputs, ctx.spec
         if ctx.kind == "sweep":
-            from worker.sweep import run_spec, split
-
             stored, point = split(run.inputs)
             spec_dict = run_spec(ctx.spec, point)
         else:
-            from worker.active_learning import split as split_al
-
             stored, _ = split_al(run.inputs)  # a chosen point's record is not a flight input
         spec = spec_from(spec_dict, ctx.vehicle)
         if stored:
@@ -78,7 +77,6 @@ def _fly_design(design: dict[str, float], vehicle: dict[str, Any]):  # noqa: ANN
     """The flight of one optimisation design, as ``sim_core.optimize.evaluate`` flies it."""
     from sim_core import Environment, fly, vehicle_from_dict
     from sim_core.optimize.scaling import scaled_vehicle
-    from worker.optimization import scaling_base
 
     d = {k: float(v) for k, v in design.items()}
     vehicle_dict, _ = scaled_vehicle(d["t_burn_s"], d["zeta"], d["od_m"], scaling_base(vehicle))

@@ -113,6 +113,9 @@ def check_weather(
 
 
 def mission_dict(vehicle: Any) -> dict[str, Any] | None:
-    """The validated mission block in SI (what ``MissionCriteria.from_mission`` reads)."""
+    """The validated mission block in SI, every criterion included (what
+    ``MissionCriteria.from_mission`` reads back to the same criteria)."""
     mission = getattr(vehicle, "mission", None)
-    return mission.model_dump(exclude_none=True) if mission is not None else None
+    # Nulls stay: a criterion set to null is switched off, and dropping it would bring its
+    # default back (an apogee limit of 100 km) where the stored criteria are read.
+    return mission.model_dump() if mission is not None else None

@@ -12,7 +12,6 @@ from __future__ import annotations
 import math
 import traceback
 from dataclasses import dataclass, field, replace
-from functools import lru_cache
 from typing import Any
 
 from .atmosphere.environment import Environment
@@ -156,19 +155,10 @@ def run_environment(
     return weather_environment(w, vehicle, campaign_seed, inputs.index, confine_files=confine_files)
 
 
-@lru_cache(maxsize=8)
-def _criteria(mission_json: str) -> MissionCriteria:
-    import json
-
-    return MissionCriteria.from_mission(json.loads(mission_json), strict=False)
-
-
 def mission_criteria(vehicle: Vehicle) -> MissionCriteria:
-    """Success criteria from the vehicle's mission block (thesis default when absent)."""
-    mission = vehicle.mission.model_dump(exclude_none=True) if vehicle.mission else None
-    import json
-
-    return _criteria(json.dumps(mission, sort_keys=True))
+    """Success criteria of the vehicle: its validated mission block (the thesis mission when it
+    has none)."""
+    return MissionCriteria.from_mission(vehicle.mission)
 
 
 def run_flight(

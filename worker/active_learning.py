@@ -33,12 +33,16 @@ import logging
 import math
 from typing import Any
 
-from sqlalchemy import insert, select
+from sqlalchemy import select
 from sqlalchemy.orm import Session
 
 from db.models import Campaign, Run, utcnow
 from db.session import session_scope
-from worker.records import json_safe
+from sim_core.jsonsafe import json_safe
+from worker.context import effective_vehicle
+from worker.dispatch import chunked, send_chunks
+from worker.runs import ChunkPlan, chunk_size, insert_runs, queued_row
+from worker.snapshot import requirement_of, store_snapshot
 
 log = logging.getLogger("karman.active_learning")
 
@@ -58,6 +62,12 @@ MARGIN_COLUMNS = (
 def is_active_learning(config: dict[str, Any] | None) -> bool:
     """Whether a campaign config uses the active-learning rule."""
     return ((config or {}).get("stopping") or {}).get("rule") == RULE
+
+
+def step(session: Session, c: Campaign, n: dict[str, int], plan: ChunkPlan) -> list[int]:
+    """The locked part of a controller step: nothing (the controller has stored the counts);
+    the estimator is stepped after commit, outside the lock (:func:`propose_and_dispatch`)."""
+    return []
 
 
 def settings_of(config: dict[str, Any]):  # noqa: ANN201 — sim_core type, imported lazily
@@ -123,7 +133,6 @@ def _run_rows(c: Campaign, batch: Any, start: int) -> list[dict[str, Any]]:
     """Row values of a batch: explicit inputs at each point plus its active-learning record."""
     from sim_core.montecarlo import spec_from
     from sim_core.qualify.sampling import resolve_unit_points
-    from worker.context import effective_vehicle
 
     vehicle = effective_vehicle(c.vehicle.data, c.config)
     spec = spec_from(c.config.get("dispersions"), vehicle)
@@ -137,21 +146,8 @@ def _run_rows(c: Campaign, batch: Any, start: int) -> list[dict[str, Any]]:
             "n_blocks": int(batch.n_blocks),
             "point": [float(x) for x in batch.points[j]],
         }
-        rows.append(_row(c, start + j, now, json_safe(stored)))
+        rows.append(queued_row(c, start + j, now, inputs=json_safe(stored)))
     return rows
-
-
-def _row(c: Campaign, index: int, now: Any, inputs: dict[str, Any] | None) -> dict[str, Any]:
-    return {
-        "campaign_id": c.id,
-        "index": index,
-        "rerun_number": 0,
-        "seed": c.seed,
-        "status": "queued",
-        "attempts": 0,
-        "dispatched_at": now,
-        "inputs": inputs,
-    }
 
 
 def _snapshot(
@@ -159,7 +155,6 @@ def _snapshot(
 ) -> dict[str, Any]:
     """The campaign snapshot after a step (the estimate so far, or the final one)."""
     from sim_core.qualify.active_learning import al_verdict
-    from worker.snapshot import requirement_of
 
     previous = ((c.snapshot or {}).get(AL_KEY) or {}).get("history") or []
     history = [h for h in previous if h["flights"] < entry.n_flights]
@@ -202,18 +197,11 @@ def _snapshot(
     )
 
 
-def _store(session: Session, c: Campaign, snap: dict[str, Any]) -> None:
-    from worker.controller import store_snapshot
-
-    store_snapshot(session, c, snap)  # its verdict carries consumer_risk None (al_verdict)
-
-
 def propose_and_dispatch(campaign_id: int) -> int:
     """Step the estimator outside any transaction once no run is outstanding; insert and
     dispatch the next batch, or finish the campaign. Returns the number of new runs."""
-    from sim_core.qualify.active_learning import Batch, step
-    from worker.controller import chunk_size
-    from worker.dispatch import chunked, send_chunks
+    from sim_core.qualify.active_learning import Batch
+    from sim_core.qualify.active_learning import step as estimator_step
 
     with session_scope() as s:
         c = s.get(Campaign, campaign_id)
@@ -225,7 +213,7 @@ def propose_and_dispatch(campaign_id: int) -> int:
         return 0
     flown, g, n_blocks, failures, errors = _flights(rows, config.get("criteria"))
     try:
-        result: Any = step(flown, g, seed, settings_of(config), n_blocks)
+        result: Any = estimator_step(flown, g, seed, settings_of(config), n_blocks)
     except Exception as exc:  # noqa: BLE001 — the same rows would fail every later step too
         log.exception("active-learning step of campaign %s failed", campaign_id)
         result = exc
@@ -239,18 +227,19 @@ def propose_and_dispatch(campaign_id: int) -> int:
             c.message = f"active-learning step failed: {type(result).__name__}: {result}"[:4000]
             return 0
         if not isinstance(result, Batch):
-            _store(s, c, _snapshot(c, result.entry, result, failures, errors, final=True))
+            # its verdict carries consumer_risk None (al_verdict)
+            store_snapshot(s, c, _snapshot(c, result.entry, result, failures, errors, final=True))
             c.wave = generation + 1
             c.status, c.finished_at = "completed", utcnow()
             return 0
         start = c.next_index
-        values = [] if start else [_row(c, 0, utcnow(), None)]  # the nominal run 0 first
+        values = [] if start else [queued_row(c, 0, utcnow(), inputs=None)]  # nominal run 0 first
         values += _run_rows(c, result, max(start, 1))
-        ids = s.scalars(insert(Run).returning(Run.id, sort_by_parameter_order=True), values).all()
+        ids = insert_runs(s, values)
         c.next_index = max(start, 1) + len(result.indices)
         if result.entry is not None:
-            _store(s, c, _snapshot(c, result.entry, result, failures, errors, final=False))
+            store_snapshot(s, c, _snapshot(c, result.entry, result, failures, errors, final=False))
         c.wave = generation + 1
         size = chunk_size(s, c)
-    send_chunks(chunked(list(ids), size))
+    send_chunks(chunked(ids, size))
     return len(ids)

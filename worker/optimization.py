@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import logging
 import math
+import time
 from datetime import timedelta
 from typing import Any
 
@@ -21,7 +22,10 @@ from sqlalchemy.orm import Session
 
 from db.models import Campaign, Proposal, Run, utcnow
 from db.session import session_scope
-from worker.records import json_safe, summary_columns
+from sim_core.jsonsafe import json_safe
+from worker.dispatch import send_chunks
+from worker.records import summary_columns
+from worker.runs import ChunkPlan, finish, insert_runs, queued_row
 
 log = logging.getLogger("karman.optimization")
 
@@ -48,8 +52,6 @@ def evaluate_values(
     design: dict[str, float], vehicle: dict[str, Any], version: str, duration: float | None = None
 ) -> dict[str, Any]:
     """Row values of one evaluated design (``done`` with the objective, or ``error``)."""
-    import time
-
     from sim_core.optimize.evaluate import evaluate_design
     from sim_core.optimize.problem import evaluate_safely
 
@@ -152,22 +154,22 @@ def summary(session: Session, c: Campaign) -> dict[str, Any]:
     }
 
 
-def step(session: Session, c: Campaign, n: dict[str, int]) -> None:
+def step(session: Session, c: Campaign, n: dict[str, int], plan: ChunkPlan) -> list[int]:
     """The locked part of a controller step: record finished proposals, refresh the snapshot,
-    finish when the budget is spent."""
+    finish when the budget is spent. Proposals are made after commit, outside the lock
+    (:func:`propose_and_dispatch`), so there is nothing to dispatch here."""
     record_proposals(session, c)
     c.snapshot = json_safe(summary(session, c))
     finished = n["done"] + n["error"]
     if finished >= c.planned_runs and not (n["queued"] + n["running"]):
-        c.status = "completed"
-        c.finished_at = utcnow()
+        finish(c, "completed")
+    return []
 
 
 def propose_and_dispatch(campaign_id: int) -> int:
     """Propose designs outside any transaction, insert them if the state is still current, and
     dispatch one run per design; returns the number of new designs."""
     from sim_core.optimize.driver import METHODS
-    from worker.dispatch import send_chunks
 
     with session_scope() as s:
         c = s.get(Campaign, campaign_id)
@@ -200,22 +202,13 @@ def propose_and_dispatch(campaign_id: int) -> int:
             return 0  # another step proposed meanwhile: its designs already cover this state
         now = utcnow()
         start = c.next_index
-        ids = s.scalars(
-            insert(Run).returning(Run.id, sort_by_parameter_order=True),
+        ids = insert_runs(
+            s,
             [
-                {
-                    "campaign_id": c.id,
-                    "index": start + i,
-                    "rerun_number": 0,
-                    "seed": c.seed,
-                    "status": "queued",
-                    "attempts": 0,
-                    "dispatched_at": now,
-                    "inputs": {"design": json_safe(dict(d))},
-                }
+                queued_row(c, start + i, now, inputs={"design": json_safe(dict(d))})
                 for i, d in enumerate(designs)
             ],
-        ).all()
+        )
         s.execute(
             insert(Proposal),
             [

@@ -1,4 +1,5 @@
-"""Turning a flight's outcome into the values of its run row (typed summary columns)."""
+"""Turning a flight's outcome into the values of its run row (typed summary columns; free-form
+values made JSON-safe by ``sim_core.jsonsafe.json_safe``)."""
 
 from __future__ import annotations
 
@@ -6,28 +7,9 @@ import math
 from typing import Any
 
 from db.models import FLOAT_SUMMARY_COLUMNS, TEXT_SUMMARY_COLUMNS
+from sim_core.jsonsafe import json_safe
 
 MAX_ERROR_CHARS = 4000
-
-
-def json_safe(value: Any) -> Any:
-    """A copy that JSON (and Postgres) accept: non-finite floats become None, numpy scalars and
-    tuples become plain Python values, NUL characters are dropped from strings."""
-    if isinstance(value, dict):
-        return {str(k): json_safe(v) for k, v in value.items()}
-    if isinstance(value, list | tuple):
-        return [json_safe(v) for v in value]
-    if isinstance(value, bool) or value is None:
-        return value
-    if isinstance(value, int):
-        return int(value)
-    if isinstance(value, float):
-        return value if math.isfinite(value) else None
-    if hasattr(value, "item"):  # numpy scalar
-        return json_safe(value.item())
-    if isinstance(value, str):
-        return value.replace("\x00", "")
-    return str(value)
 
 
 def _float(value: Any) -> float | None:

@@ -31,8 +31,11 @@ from db.models import Campaign, Run, utcnow
 from db.session import session_scope
 from db.settings import get_settings
 from worker.active_learning import AL_KEY
+from worker.active_learning import split as split_al
 from worker.context import context_for
+from worker.optimization import evaluate_values
 from worker.records import outcome_values, summary_columns
+from worker.sweep import SWEEP_KEY, run_spec, split
 from worker.version import sim_core_version
 
 log = logging.getLogger("karman.worker")
@@ -270,19 +273,13 @@ def _run_values(run: Run, fly: FlyFn, version: str) -> dict:
     """Fly one run (a dispersed flight, or an optimisation design) and return its row values."""
     ctx = context_for(run.campaign_id)
     if ctx.kind == "optimization":
-        from worker.optimization import evaluate_values
-
         design = (run.inputs or {}).get("design") or {}
         return evaluate_values(design, ctx.vehicle, version)
     spec, inputs, extra = ctx.spec, run.inputs, None
     if ctx.kind == "sweep":
-        from worker.sweep import SWEEP_KEY, run_spec, split
-
         inputs, point = split(run.inputs)
         spec, extra = run_spec(ctx.spec, point), (SWEEP_KEY, point)
     elif inputs and AL_KEY in inputs:
-        from worker.active_learning import split as split_al
-
         inputs, point = split_al(run.inputs)
         extra = (AL_KEY, point)
     t0 = time.perf_counter()

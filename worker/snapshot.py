@@ -1,49 +1,32 @@
-"""The qualification snapshot of a Monte Carlo campaign, computed from the runs table.
+"""The qualification snapshot of a Monte Carlo campaign from the runs table, and its storage.
 
-Cheap enough to run after every wave (one pass over the finished runs' summary columns): counts,
-the verdict (consumer risk, Clopper–Pearson interval; the sequential decision when the campaign
-uses the sequential test), 95 % prediction intervals of the summary outputs, the landing ellipses
-with their true coverage, and failure reasons. Statistics use the dispersed runs only (index ≥ 1;
-run 0 is the nominal flight) and only the campaign's own runs (never re-runs); an ``error`` run is
-a failure (conservative, docs/architecture.md §4.1).
+The database side only: the campaign's finished dispersed runs are read in one pass
+(``db.queries.finished_dispersed_runs``: index ≥ 1, the campaign's own runs, ``done`` or
+``error``), turned into plain outcomes and summaries, and handed to the one snapshot builder,
+``sim_core.qualify.snapshot`` (the local ``python -m sim_core mc`` uses the same). The result is
+the campaign's current snapshot and one ``snapshots`` history row per run count.
 """
 
 from __future__ import annotations
 
-import math
-from collections import Counter
 from typing import Any
 
-import numpy as np
 from sqlalchemy import select
 from sqlalchemy.orm import Session
 
-from db.models import Campaign, Run
-
-INTERVAL_COLUMNS = (
-    "apogee_m",
-    "apogee_msl_m",
-    "max_q_pa",
-    "max_mach",
-    "max_accel_mps2",
-    "rail_exit_speed_mps",
-    "min_stability_cal",
-    "flight_time_s",
-    "landing_east_m",
-    "landing_north_m",
-    "steady_of_ratio",
-    "max_chamber_pressure_pa",
-)
+from db.models import Campaign, Run, Snapshot
+from db.queries import finished_dispersed_runs
 
 
-def requirement_of(config: dict[str, Any]):  # noqa: ANN201
+def requirement_of(config: dict[str, Any]):  # noqa: ANN201 — sim_core type, imported lazily
+    """The campaign's frozen requirement (``sim_core.qualify.risk.Requirement``)."""
     from sim_core.qualify.risk import Requirement
 
     r = config.get("requirement") or {}
     return Requirement(**r) if r else Requirement()
 
 
-def sequential_plan(config: dict[str, Any]):  # noqa: ANN201
+def sequential_plan(config: dict[str, Any]):  # noqa: ANN201 — sim_core type, imported lazily
     """The campaign's calibrated SPRT plan (stored at creation), or None for a fixed-N campaign."""
     stopping = config.get("stopping") or {}
     if stopping.get("rule") != "sequential":
@@ -54,59 +37,52 @@ def sequential_plan(config: dict[str, Any]):  # noqa: ANN201
     return SequentialPlan(**fields)
 
 
+def planned_dispersed_runs(campaign: Campaign) -> int:
+    """The campaign's planned runs less the nominal run 0."""
+    return max(0, int(campaign.planned_runs) - 1)
+
+
 def finished_rows(session: Session, campaign_id: int) -> list[Any]:
-    """(index, status, outcome, reasons, interval columns…) of the counted, finished, dispersed
-    runs."""
-    cols = [Run.index, Run.status, Run.outcome, Run.reasons]
-    cols += [getattr(Run, c) for c in INTERVAL_COLUMNS]
-    stmt = (
-        select(*cols)
-        .where(
-            Run.campaign_id == campaign_id,
-            Run.rerun_number == 0,
-            Run.index >= 1,
-            Run.status.in_(("done", "error")),
+    """(index, status, outcome, reasons, error, interval outputs…) of the campaign's finished
+    dispersed runs, in index order."""
+    from sim_core.qualify.snapshot import INTERVAL_KEYS
+
+    columns = [Run.index, Run.status, Run.outcome, Run.reasons, Run.error]
+    columns += [getattr(Run, k) for k in INTERVAL_KEYS]
+    return finished_dispersed_runs(session, campaign_id, *columns)
+
+
+def outcomes_of(rows: list[Any]) -> list[Any]:
+    """Each row's ``sim_core.qualify.risk.Outcome``: a success only when its outcome is
+    ``success``; an ``error`` run carries its error (a failure, counted under ``errors``)."""
+    from sim_core.qualify.risk import Outcome
+
+    return [
+        Outcome(
+            r.outcome == "success",
+            tuple(r.reasons or ()),
+            (getattr(r, "error", None) or "error") if r.status == "error" else None,
         )
-        .order_by(Run.index)
+        for r in rows
+    ]
+
+
+def compute_snapshot(
+    session: Session, campaign: Campaign, rows: list[Any] | None = None
+) -> dict[str, Any]:
+    """The snapshot dict (JSON) for the campaign's finished runs so far (``rows``: those runs'
+    :func:`finished_rows`, when the caller has already read them)."""
+    from sim_core.qualify.snapshot import qualification_snapshot
+
+    if rows is None:
+        rows = finished_rows(session, campaign.id)
+    return qualification_snapshot(
+        outcomes_of(rows),
+        [r._mapping for r in rows],
+        requirement_of(campaign.config),
+        planned_runs=planned_dispersed_runs(campaign),
+        plan=sequential_plan(campaign.config),
     )
-    return list(session.execute(stmt))
-
-
-def _clean(x: float) -> float | None:
-    return float(x) if x is not None and math.isfinite(x) else None
-
-
-def _interval(values: np.ndarray) -> dict[str, Any] | None:
-    from sim_core.qualify.dispersion import prediction_interval
-
-    x = values[np.isfinite(values)]
-    if x.size == 0:
-        return None
-    low, high = prediction_interval(x, 0.95) if x.size >= 2 else (math.nan, math.nan)
-    return {
-        "n": int(x.size),
-        "mean": _clean(x.mean()),
-        "std": _clean(x.std(ddof=1)) if x.size > 1 else None,
-        "min": _clean(x.min()),
-        "max": _clean(x.max()),
-        "pi95_low": _clean(low),
-        "pi95_high": _clean(high),
-    }
-
-
-def _ellipses(east: np.ndarray, north: np.ndarray) -> list[dict[str, Any]]:
-    from sim_core.qualify.dispersion import ellipse_coverage, landing_ellipses
-
-    ok = np.isfinite(east) & np.isfinite(north)
-    e, n = east[ok], north[ok]
-    if e.size < 4 or np.ptp(e) + np.ptp(n) == 0:
-        return []
-    out = []
-    for ell in landing_ellipses(e, n):
-        d = {k: (_clean(v) if isinstance(v, float) else v) for k, v in ell.to_dict().items()}
-        d["true_coverage"] = ellipse_coverage(ell, e, n)
-        out.append(d)
-    return out
 
 
 def wave_snapshots(rows: list[Any], campaign: Campaign, counts: list[int]) -> list[dict[str, Any]]:
@@ -118,75 +94,44 @@ def wave_snapshots(rows: list[Any], campaign: Campaign, counts: list[int]) -> li
     keeps each count a sample chosen before its outcomes were known: a failure that ends its flight
     early cannot finish ahead of the successes and bias the early points.
     """
-    from sim_core.qualify.risk import verdict
+    from sim_core.qualify.snapshot import verdict_history
 
-    req = requirement_of(campaign.config)
-    planned = max(0, campaign.planned_runs - 1) or None
-    # running totals over the rows in index order: the first n rows' counts are entry n
-    failed = np.concatenate([[0], np.cumsum([r.outcome != "success" for r in rows])])
-    errored = np.concatenate([[0], np.cumsum([r.status == "error" for r in rows])])
-    out = []
-    for n in counts:
-        failures, errors = int(failed[n]), int(errored[n])
-        v = verdict(failures, n, req, planned_runs=planned).to_dict()
-        v["p_hat"] = _clean(v["p_hat"])
-        out.append(
-            {
-                "runs": n,
-                "failures": failures,
-                "errors": errors,
-                "successes": n - failures,
-                "planned_dispersed_runs": planned or 0,
-                "verdict": v,
-            }
-        )
-    return out
-
-
-def compute_snapshot(
-    session: Session, campaign: Campaign, rows: list[Any] | None = None
-) -> dict[str, Any]:
-    """The snapshot dict (JSON) for the campaign's finished runs so far (``rows``: those runs'
-    :func:`finished_rows`, when the caller has already read them)."""
-    from sim_core.qualify.risk import verdict
-    from sim_core.qualify.sequential import sequential_decision
-
-    if rows is None:
-        rows = finished_rows(session, campaign.id)
-    n = len(rows)
-    failures = sum(1 for r in rows if r.outcome != "success")
-    errors = sum(1 for r in rows if r.status == "error")
-    req = requirement_of(campaign.config)
-    plan = sequential_plan(campaign.config)
-    dispersed_planned = max(0, campaign.planned_runs - 1)
-    if plan is None:
-        v = verdict(failures, n, req, planned_runs=dispersed_planned or None)
-        decision = None
-        status = v.status
-    else:
-        v = verdict(failures, n, req)
-        decision = sequential_decision(n, failures, plan).to_dict()
-        status = "undecided" if decision["status"] == "continue" else decision["status"]
-    reasons = Counter(
-        reason for r in rows if r.outcome != "success" for reason in (r.reasons or [])
+    return verdict_history(
+        outcomes_of(rows),
+        counts,
+        requirement_of(campaign.config),
+        planned_runs=planned_dispersed_runs(campaign),
     )
-    columns = {
-        c: np.array([np.nan if getattr(r, c) is None else getattr(r, c) for r in rows], dtype=float)
-        for c in INTERVAL_COLUMNS
-    }
-    intervals = {c: iv for c, x in columns.items() if (iv := _interval(x)) is not None}
-    verdict_dict = v.to_dict()
-    verdict_dict["status"] = status
-    verdict_dict["p_hat"] = _clean(verdict_dict["p_hat"])
-    return {
-        "runs": n,
-        "failures": failures,
-        "errors": errors,
-        "successes": n - failures,
-        "planned_dispersed_runs": dispersed_planned,
-        "verdict": verdict_dict,
-        "sequential": decision,
-        "failure_reasons": dict(sorted(reasons.items())),
-        "intervals": intervals,
-        "landing_ellipses": _ellipses(columns["landing_east_m"], columns["landing_north_m"]),
-    }
+
+
+def store_snapshot(session: Session, c: Campaign, snap: dict[str, Any]) -> None:
+    """Make ``snap`` the campaign's current snapshot and keep one history row per run count."""
+    add_history(session, c, snap)
+    c.snapshot = snap
+    c.verdict = snap["verdict"]["status"]
+
+
+def add_history(
+    session: Session, c: Campaign, snap: dict[str, Any], wave: int | None = None
+) -> None:
+    """Store ``snap`` as the history row for its run count, unless that count has one
+    (``wave``: the row's wave number, by default the campaign's current one)."""
+    v = snap["verdict"]
+    exists = session.scalar(
+        select(Snapshot.id).where(Snapshot.campaign_id == c.id, Snapshot.runs == snap["runs"])
+    )
+    if exists is None:
+        session.add(
+            Snapshot(
+                campaign_id=c.id,
+                wave=c.wave if wave is None else wave,
+                runs=snap["runs"],
+                failures=snap["failures"],
+                errors=snap["errors"],
+                consumer_risk=v.get("consumer_risk"),
+                ci_low=v.get("ci_low"),
+                ci_high=v.get("ci_high"),
+                verdict=v["status"],
+                data=snap,
+            )
+        )

@@ -8,12 +8,22 @@ varies slowest). Its stored inputs are the nominal :class:`RunInputs` with the p
 applied (vehicle paths in ``values``, multipliers in ``multipliers``, numeric grid values also in
 ``features``) plus ``"sweep": {target: value}``; weather targets reach the flight through a per-run
 spec carrying that constant wind (``sim_core.montecarlo.run_environment`` reads it).
+
+The controller's step for a sweep (:func:`step`) creates every grid point's run at once, its
+inputs resolved and stored, and finishes the campaign when none is outstanding.
 """
 
 from __future__ import annotations
 
 import itertools
 from typing import Any
+
+from sqlalchemy import update
+from sqlalchemy.orm import Session
+
+from db.models import Campaign, Run
+from worker.context import effective_vehicle
+from worker.runs import ChunkPlan, create_runs, finish
 
 WEATHER_TARGETS = ("weather.wind_speed_mps", "weather.wind_from_deg")
 SWEEP_KEY = "sweep"
@@ -74,3 +84,23 @@ def run_spec(spec: dict[str, Any] | None, point: dict[str, Any]) -> dict[str, An
         weather.update(swept)
         out["weather"] = weather
     return out
+
+
+def step(session: Session, c: Campaign, n: dict[str, int], plan: ChunkPlan) -> list[int]:
+    """One controller step of a sweep: create every grid point's run at once (inputs resolved
+    and stored), then finish when none is outstanding. Returns run ids to dispatch."""
+    if c.next_index == 0:
+        vehicle = effective_vehicle(c.vehicle.data, c.config)
+        points = grid(c.config)[: int(c.planned_runs)]
+        ids = create_runs(session, c, len(points))
+        for run_id, (i, point) in zip(ids, enumerate(points), strict=True):
+            session.execute(
+                update(Run)
+                .where(Run.id == run_id)
+                .values(inputs=run_inputs(vehicle, int(c.seed), i, point))
+            )
+        return ids
+    if not n["queued"] + n["running"]:
+        c.wave = 1
+        finish(c, "completed")
+    return []

@@ -25,10 +25,10 @@ from datetime import timedelta
 
 from sqlalchemy import and_, or_, select, update
 
-from db.models import Run, utcnow
+from db.models import Campaign, Run, utcnow
 from db.session import session_scope
 from db.settings import get_settings
-from worker import controller
+from worker import controller, runs
 from worker.dispatch import broker_backlog, chunked, send_chunks
 from worker.runner import may_fly
 
@@ -92,7 +92,7 @@ def resend_lost(backlog: int | None) -> int:
     for campaign_id, items in by_campaign.items():
         ids = [run_id for _, run_id in sorted(items)]
         with session_scope() as s:
-            size = controller.chunk_size(s, _campaign(s, campaign_id))
+            size = runs.chunk_size(s, _campaign(s, campaign_id))
         send_chunks(chunked(ids, size))
     if rows:
         log.warning("re-sent %d queued runs (broker backlog %s)", len(rows), backlog)
@@ -100,8 +100,6 @@ def resend_lost(backlog: int | None) -> int:
 
 
 def _campaign(s, campaign_id):  # noqa: ANN001, ANN202
-    from db.models import Campaign
-
     return s.get(Campaign, campaign_id)
 
 

@@ -1,25 +1,37 @@
-"""A campaign's flight_options are checked with the flight core's own rules: every bad value is a
-422 whose detail names ``body.flight_options.<field>``, before any run is queued."""
+"""A campaign's flight_options are checked with the flight core's own rules when the request is
+read (``api.schemas.FlightOptionsIn``): every bad value is a 422 whose detail names
+``body.flight_options.<field>``, before any run is queued."""
 
 from __future__ import annotations
 
 import math
 
 import pytest
-from fastapi import HTTPException
+from fastapi import FastAPI
+from fastapi.testclient import TestClient
+from pydantic import ValidationError
 
-from api.campaign_config import _flight_options
+from api.errors import install
+from api.schemas import CampaignCreate
 from sim_core import FlightOptions
 
 
+def _request(raw: dict | None) -> CampaignCreate:
+    return CampaignCreate.model_validate({"vehicle_id": 1, "flight_options": raw})
+
+
+def _flight_options(raw: dict | None) -> dict:
+    """The options a campaign config stores for ``raw``."""
+    return _request(raw).flight_options_config()
+
+
 def _locs(raw: dict) -> dict[str, str]:
-    with pytest.raises(HTTPException) as info:
-        _flight_options(raw)
-    assert info.value.status_code == 422
+    with pytest.raises(ValidationError) as info:
+        _request(raw)
     out = {}
-    for d in info.value.detail:
-        assert d["loc"][:2] == ["body", "flight_options"]
-        out[d["loc"][2]] = d["msg"]
+    for d in info.value.errors():
+        assert d["loc"][:1] == ("flight_options",) and d["type"] == "value_error"
+        out[d["loc"][1]] = d["msg"]
     return out
 
 
@@ -89,3 +101,24 @@ def test_good_options_come_back_as_given_and_build_flight_options(raw):
 
 def test_no_options_are_an_empty_dict():
     assert _flight_options(None) == {} and _flight_options({}) == {}
+
+
+def test_the_answer_is_a_422_at_body_flight_options_field():
+    app = FastAPI()
+    install(app)
+
+    @app.post("/campaigns")
+    def create(req: CampaignCreate) -> dict:
+        return req.flight_options_config()
+
+    client = TestClient(app)
+    body = {"vehicle_id": 1, "flight_options": {"max_step_s": 0, "warp": 9}}
+    r = client.post("/campaigns", json=body)
+    assert r.status_code == 422
+    detail = {tuple(d["loc"]): d["msg"] for d in r.json()["detail"]}
+    assert detail == {
+        ("body", "flight_options", "max_step_s"): "must be > 0 (got 0)",
+        ("body", "flight_options", "warp"): "unknown flight option",
+    }
+    good = {"vehicle_id": 1, "flight_options": {"cd_scale": 1, "parachutes": ["drogue"]}}
+    assert client.post("/campaigns", json=good).json() == good["flight_options"]

@@ -10,7 +10,7 @@ import json
 import pytest
 from karman_testlib import REPO
 
-from api.sweep import OUTPUTS, input_units, table_csv
+from api.sweep import input_units, outputs, table_csv
 
 HPR = json.loads((REPO / "vehicles" / "hpr-example.json").read_text())
 
@@ -44,13 +44,13 @@ def test_categories_have_no_unit_and_unknown_paths_do_not_raise() -> None:
 
 
 def test_the_csv_has_a_line_per_grid_point_with_values_as_given_and_as_flown() -> None:
-    outputs = {k: None for k in OUTPUTS}
+    values = {k: None for k in outputs()}
     table = {
         "inputs": [
             {"target": "weather.wind_speed_mps", "unit": "m/s", "given_unit": "mph"},
             {"target": "recovery.scenario", "unit": "", "given_unit": ""},
         ],
-        "outputs": list(OUTPUTS),
+        "outputs": list(outputs()),
         "rows": [
             {
                 "index": 0,
@@ -61,7 +61,7 @@ def test_the_csv_has_a_line_per_grid_point_with_values_as_given_and_as_flown() -
                 "error": None,
                 "given": {"weather.wind_speed_mps": 10, "recovery.scenario": "normal"},
                 "values": {"weather.wind_speed_mps": 4.4704, "recovery.scenario": "normal"},
-                "outputs": {**outputs, "apogee_m": 3384.0},
+                "outputs": {**values, "apogee_m": 3384.0},
             },
             {
                 "index": 1,
@@ -72,7 +72,7 @@ def test_the_csv_has_a_line_per_grid_point_with_values_as_given_and_as_flown() -
                 "error": None,
                 "given": {"weather.wind_speed_mps": 10, "recovery.scenario": "ballistic"},
                 "values": {"weather.wind_speed_mps": 4.4704, "recovery.scenario": "ballistic"},
-                "outputs": outputs,
+                "outputs": values,
             },
         ],
     }

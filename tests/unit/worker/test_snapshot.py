@@ -19,6 +19,8 @@ def _rows(outcomes: str) -> list[SimpleNamespace]:
             index=i + 1,
             status="error" if o == "e" else "done",
             outcome="success" if o == "s" else "failure",
+            reasons=["sim_error"] if o == "e" else ([] if o == "s" else ["apogee_short"]),
+            error="boom" if o == "e" else None,
         )
         for i, o in enumerate(outcomes)
     ]
