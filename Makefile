@@ -16,11 +16,14 @@ $(STAMP): pyproject.toml scripts/setup.sh
 
 test: setup
 	@bash scripts/services.sh
+	@$(BIN)/lint-imports --no-cache >/dev/null || $(BIN)/lint-imports --no-cache
 	@$(BIN)/python -m pytest -q tests; rc=$$?; if [ $$rc -eq 5 ]; then echo "no tests collected"; exit 0; fi; exit $$rc
 
 lint: setup
 	$(BIN)/ruff check .
 	$(BIN)/ruff format --check .
+	$(BIN)/lint-imports --no-cache
+	$(BIN)/python scripts/import_cycles.py sim_core api worker db
 
 format: setup
 	$(BIN)/ruff format .

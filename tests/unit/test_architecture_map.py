@@ -70,7 +70,7 @@ STALE_CITATIONS = re.compile(
 )
 CITATION_SUFFIXES = (".py", ".md", ".json")
 NOT_SCANNED_DIRS = {".venv", "var", ".git", "__pycache__", ".hypothesis", "karman.egg-info"}
-NOT_SCANNED_PATHS = ("tests/data/",)
+NOT_SCANNED_PATHS = ("sim_core/validation/data/",)  # data sets copied from their sources
 
 
 def _modules() -> set[str]:
