@@ -18,7 +18,8 @@ from sqlalchemy import func, select
 from sqlalchemy.orm import Session
 
 from api.auth import read_access
-from api.errors_http import not_found
+from api.errors_http import get_or_404
+from api.qualification import snapshot_history
 from api.schemas import ID_MAX
 from db.models import Campaign, Run, Snapshot
 from db.queries import finished_dispersed_runs, finished_run_count
@@ -77,20 +78,7 @@ def thresholds(criteria: dict[str, Any] | None) -> dict[str, Any]:
 
 
 def _risk_series(s: Session, c: Campaign) -> dict[str, Any]:
-    snaps = list(
-        s.execute(
-            select(
-                Snapshot.runs,
-                Snapshot.failures,
-                Snapshot.consumer_risk,
-                Snapshot.ci_low,
-                Snapshot.ci_high,
-                Snapshot.verdict,
-            )
-            .where(Snapshot.campaign_id == c.id)
-            .order_by(Snapshot.runs)
-        )
-    )
+    snaps = snapshot_history(s, c.id)
     series = {
         "runs": [r.runs for r in snaps],
         "failures": [r.failures for r in snaps],
@@ -166,9 +154,7 @@ def aggregates(
 ) -> dict[str, Any]:
     """Binned histograms (success/failure), decimated landing scatter, risk vs runs."""
     with session_scope() as s:
-        c = s.get(Campaign, campaign_id)
-        if c is None:
-            raise not_found("campaign", campaign_id)
+        c = get_or_404(s, Campaign, campaign_id, "campaign")
         finished = finished_run_count(s, campaign_id)
         snaps = s.scalar(select(func.count()).where(Snapshot.campaign_id == campaign_id))
         status = c.status

@@ -295,24 +295,12 @@ def serve(args: argparse.Namespace) -> int:
 
 def worker(args: argparse.Namespace) -> int:
     """``make worker``: a Celery worker in the foreground (with the beat tick unless --no-beat)."""
+    from api.stack import celery_worker_args
     from db.migrate import upgrade
     from db.settings import get_settings
 
     upgrade()
-    cmd = [
-        sys.executable,
-        "-m",
-        "celery",
-        "-A",
-        "worker.app",
-        "worker",
-        "--loglevel=INFO",
-        f"--concurrency={args.concurrency}",
-        "-Q",
-        get_settings().queue,
-        "--without-gossip",
-        "--without-mingle",
-    ]
+    cmd = [sys.executable, *celery_worker_args(get_settings().queue, args.concurrency)]
     if args.beat:
         cmd += ["-B", "-s", str(get_settings().home / "celerybeat-schedule")]
     return subprocess.call(cmd, cwd=REPO_ROOT)

@@ -17,8 +17,8 @@ from api.validation import (
     check_weather,
     field_error,
     mission_dict,
+    request_vehicle,
     unprocessable,
-    validate_vehicle,
 )
 from db.models import Vehicle
 from db.settings import Settings
@@ -285,14 +285,7 @@ def build_config(
     if req.kind == "sweep":
         return sweep_config(req, vehicle_row, settings)
     seed = req.seed if req.seed is not None else secrets.randbits(63)
-    vehicle_dict = dict(vehicle_row.data)
-    mission_loc = None
-    if req.mission is not None:
-        # the request's mission block is validated by the vehicle schema (finite values in
-        # range) and its errors name body.mission.<field>
-        vehicle_dict["mission"] = req.mission
-        mission_loc = ["body", "mission"]
-    vehicle, _ = validate_vehicle(vehicle_dict, vehicle_row.files, mission_loc=mission_loc)
+    vehicle_dict, vehicle = request_vehicle(req, vehicle_row)
     mission = mission_dict(vehicle)
     requirement = _requirement(req, mission)
     options = req.flight_options_config()  # checked by the flight core when the request was read

@@ -7,7 +7,7 @@ from sqlalchemy import select
 
 from api.auth import read_access, require_token
 from api.campaign_config import build_config
-from api.errors_http import not_found
+from api.errors_http import get_or_404
 from api.progress import campaign_out
 from api.schemas import ID_MAX, CampaignCreate, CampaignOut, CampaignPage, ErrorOut
 from api.validation import field_error, unprocessable
@@ -87,9 +87,7 @@ def list_campaigns(
 def get_campaign(campaign_id: int = Path(ge=1, le=ID_MAX)) -> CampaignOut:
     """Status, live counts, runs/s, ETA and the current verdict."""
     with session_scope() as s:
-        c = s.get(Campaign, campaign_id)
-        if c is None:
-            raise not_found("campaign", campaign_id)
+        c = get_or_404(s, Campaign, campaign_id, "campaign")
         return campaign_out(s, c, full=True)
 
 
@@ -110,9 +108,7 @@ def cancel_campaign(campaign_id: int = Path(ge=1, le=ID_MAX)) -> CampaignOut:
     worker stops at its next result batch, within about a second). A campaign that has already
     finished (completed, cancelled, failed) answers 409."""
     with session_scope(write=True) as s:
-        c = s.get(Campaign, campaign_id, with_for_update=True)
-        if c is None:
-            raise not_found("campaign", campaign_id)
+        c = get_or_404(s, Campaign, campaign_id, "campaign", with_for_update=True)
         if c.status not in controller.ACTIVE:
             raise HTTPException(
                 409, f"campaign {campaign_id} has already finished ({c.status}); nothing to cancel"

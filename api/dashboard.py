@@ -18,7 +18,7 @@ import numpy as np
 from fastapi import APIRouter, Depends, HTTPException, Path, Query
 
 from api.auth import read_access
-from api.errors_http import not_found
+from api.errors_http import campaign_of_kind
 from api.schemas import ID_MAX
 from db.models import Campaign, Run
 from db.queries import finished_dispersed_runs, finished_run_count
@@ -110,11 +110,7 @@ def guess_si_unit(key: str) -> str:
 def _finished(campaign_id: int) -> tuple[int, dict[str, Any]]:
     """(finished counted runs, campaign config) or 404."""
     with session_scope() as s:
-        c = s.get(Campaign, campaign_id)
-        if c is None:
-            raise not_found("campaign", campaign_id)
-        if c.kind != "monte_carlo":
-            raise HTTPException(409, f"campaign {campaign_id} is a {c.kind} campaign")
+        c = campaign_of_kind(s, campaign_id, "monte_carlo")
         return finished_run_count(s, campaign_id), dict(c.config or {})
 
 

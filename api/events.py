@@ -18,7 +18,7 @@ from fastapi.responses import StreamingResponse
 from starlette.concurrency import run_in_threadpool
 
 from api.auth import read_access
-from api.errors_http import not_found
+from api.errors_http import get_or_404
 from api.progress import campaign_out
 from api.schemas import ID_MAX
 from db.models import Campaign
@@ -86,8 +86,7 @@ def events(
 ) -> StreamingResponse:
     """SSE stream: ``progress``, ``snapshot`` and ``end`` events."""
     with session_scope() as s:
-        if s.get(Campaign, campaign_id) is None:
-            raise not_found("campaign", campaign_id)
+        get_or_404(s, Campaign, campaign_id, "campaign")
     return StreamingResponse(
         _stream(request, campaign_id, interval),
         media_type="text/event-stream",

@@ -8,13 +8,13 @@ from __future__ import annotations
 
 from typing import Any
 
-from fastapi import APIRouter, Depends, HTTPException, Path
+from fastapi import APIRouter, Depends, Path
 from sqlalchemy import select
 
 from api.auth import read_access
-from api.errors_http import not_found
+from api.errors_http import campaign_of_kind
 from api.schemas import ID_MAX
-from db.models import Campaign, Proposal
+from db.models import Proposal
 from db.session import session_scope
 from sim_core.jsonsafe import json_safe
 from worker.optimization import space
@@ -26,11 +26,7 @@ router = APIRouter(tags=["campaigns"])
 def optimization(campaign_id: int = Path(ge=1, le=ID_MAX)) -> dict[str, Any]:
     """``{"best": proposal|null, "history": [proposal…]}`` (409 for other campaign kinds)."""
     with session_scope() as s:
-        c = s.get(Campaign, campaign_id)
-        if c is None:
-            raise not_found("campaign", campaign_id)
-        if c.kind != "optimization":
-            raise HTTPException(409, f"campaign {campaign_id} is a {c.kind} campaign")
+        c = campaign_of_kind(s, campaign_id, "optimization")
         rows = list(
             s.scalars(
                 select(Proposal).where(Proposal.campaign_id == c.id).order_by(Proposal.number)

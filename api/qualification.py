@@ -13,9 +13,10 @@ import numpy as np
 from fastapi import APIRouter, Depends, Path
 from fastapi.responses import JSONResponse, Response
 from sqlalchemy import select
+from sqlalchemy.orm import Session
 
 from api.auth import read_access
-from api.errors_http import not_found
+from api.errors_http import get_or_404
 from api.schemas import ID_MAX
 from db.models import Campaign, Run, Snapshot
 from db.queries import finished_dispersed_runs
@@ -63,6 +64,26 @@ def _landings(s, campaign_id: int) -> tuple[np.ndarray, np.ndarray, list[dict]]:
     return east, north, props
 
 
+def snapshot_history(s: Session, campaign_id: int, *extra: Any) -> list[Any]:
+    """The campaign's stored snapshots by runs: runs, failures, consumer risk, its interval and
+    the verdict, then the ``extra`` columns."""
+    return list(
+        s.execute(
+            select(
+                Snapshot.runs,
+                Snapshot.failures,
+                Snapshot.consumer_risk,
+                Snapshot.ci_low,
+                Snapshot.ci_high,
+                Snapshot.verdict,
+                *extra,
+            )
+            .where(Snapshot.campaign_id == campaign_id)
+            .order_by(Snapshot.runs)
+        )
+    )
+
+
 def _history_entry(row: Any) -> dict[str, Any]:
     """One stored snapshot in the history; an active-learning step adds its P̂f, coefficient of
     variation and population size (``runs`` is then the flights so far)."""
@@ -88,26 +109,10 @@ def qualification(
     from sim_core.qualify.dispersion import to_geojson, to_kml
 
     with session_scope() as s:
-        c = s.get(Campaign, campaign_id)
-        if c is None:
-            raise not_found("campaign", campaign_id)
+        c = get_or_404(s, Campaign, campaign_id, "campaign")
         snapshot = c.snapshot or {}
         if format == "json":
-            history = list(
-                s.execute(
-                    select(
-                        Snapshot.runs,
-                        Snapshot.failures,
-                        Snapshot.consumer_risk,
-                        Snapshot.ci_low,
-                        Snapshot.ci_high,
-                        Snapshot.verdict,
-                        Snapshot.data,
-                    )
-                    .where(Snapshot.campaign_id == campaign_id)
-                    .order_by(Snapshot.runs)
-                )
-            )
+            history = snapshot_history(s, campaign_id, Snapshot.data)
             return json_safe(
                 {
                     "campaign_id": c.id,

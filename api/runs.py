@@ -18,7 +18,7 @@ from sqlalchemy.orm import Session
 from api import trajectory as reflights
 from api.auth import Credentials, has_valid_token, read_access, require_token
 from api.errors import json_line
-from api.errors_http import not_found
+from api.errors_http import get_or_404
 from api.limits import TokenBucket
 from api.schemas import ID_MAX, ErrorOut, RunOut, RunPage, valid_text
 from db.models import FLOAT_SUMMARY_COLUMNS, TEXT_SUMMARY_COLUMNS, Campaign, Run, utcnow
@@ -148,8 +148,7 @@ def list_runs(
     """A page of runs ordered by id (``json``), or every matching run as CSV or JSON lines."""
     limit = min(limit, get_settings().max_page_size)
     with session_scope() as s:
-        if s.get(Campaign, campaign_id) is None:
-            raise not_found("campaign", campaign_id)
+        get_or_404(s, Campaign, campaign_id, "campaign")
         stmt = _filtered(campaign_id, status, outcome, reason, reruns)
         if format != "json":
             media = "text/csv" if format == "csv" else "application/x-ndjson"
@@ -204,9 +203,7 @@ def get_run(
     dashboard sends once it is pasted) are not limited. The dashboard's run page re-flies once
     per visit, so it works without a token."""
     with session_scope() as s:
-        r = s.get(Run, run_id)
-        if r is None:
-            raise not_found("run", run_id)
+        r = get_or_404(s, Run, run_id, "run")
         out = run_out(r, inputs=True)
     if trajectory:
         if not has_valid_token(credentials):
@@ -242,9 +239,7 @@ def rerun(run_id: int = Path(ge=1, le=ID_MAX)) -> RunOut:
     """Fly a run again as a new row (``rerun_of`` = this run), with the same inputs; re-runs are
     never counted in the campaign's statistics (e.g. to check a failure after a flight-core fix)."""
     with session_scope(write=True) as s:
-        r = s.get(Run, run_id)
-        if r is None:
-            raise not_found("run", run_id)
+        r = get_or_404(s, Run, run_id, "run")
         if r.status not in ("done", "error", "cancelled"):
             raise HTTPException(409, f"run {run_id} has not finished yet ({r.status})")
         new = Run(

@@ -9,6 +9,8 @@ pool children, and ``stop()`` can end everything it started — and only that.
 from __future__ import annotations
 
 import contextlib
+import copy
+import json
 import os
 import signal
 import socket
@@ -17,6 +19,7 @@ import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import httpx
 
@@ -33,6 +36,53 @@ def free_port(preferred: int | None = None) -> int:
                 continue
             return s.getsockname()[1]
     raise RuntimeError("no free port")
+
+
+def celery_worker_args(queue: str, concurrency: int, *options: str) -> list[str]:
+    """Python arguments of a Celery worker of ``queue`` (``options`` go before ``-Q``)."""
+    return [
+        "-m",
+        "celery",
+        "-A",
+        "worker.app",
+        "worker",
+        "--loglevel=INFO",
+        f"--concurrency={concurrency}",
+        *options,
+        "-Q",
+        queue,
+        "--without-gossip",
+        "--without-mingle",
+    ]
+
+
+#: Drag curve of :func:`fast_vehicle_payload` (``Mach,Cd`` CSV).
+FAST_CD_CSV = "Mach,Cd\n0,0.45\n0.8,0.47\n1.0,0.60\n1.2,0.55\n2,0.45\n5,0.30\n"
+
+
+def fast_vehicle_payload(source: str, **overrides: Any) -> dict[str, Any]:
+    """``POST /vehicles`` body: hpr-example with a tabulated drag curve (a few ms per flight),
+    its top-level blocks replaced by (copies of) ``overrides``."""
+    data = json.loads((REPO_ROOT / "vehicles" / "hpr-example.json").read_text())
+    data["aerodynamics"] = {"model": "tables", "cd_power_off": "cd.csv"}
+    data.update(copy.deepcopy(overrides))
+    motor = data["motor"]["file"]
+    files = {"cd.csv": FAST_CD_CSV, motor: (REPO_ROOT / "vehicles" / motor).read_text()}
+    return {"vehicle": data, "files": files, "source": source}
+
+
+def fast_recovery_env(home: Path, token: str, queue: str) -> dict[str, str]:
+    """``KARMAN_*`` settings of a stack in ``home`` with short recovery intervals (a worker is
+    stale after 6 s, the sweep runs every 2 s, a message is lost after 4 s), for the integration
+    tests and the recovery benchmark."""
+    return {
+        "KARMAN_HOME": str(home),
+        "KARMAN_API_TOKEN": token,
+        "KARMAN_HEARTBEAT_STALE_S": "6",
+        "KARMAN_SWEEP_INTERVAL_S": "2",
+        "KARMAN_LOST_GRACE_S": "4",
+        "KARMAN_QUEUE": queue,
+    }
 
 
 @dataclass
@@ -110,22 +160,7 @@ class Stack:
         queue = self.env.get("KARMAN_QUEUE", "karman")
         proc = self._spawn(
             f"worker-{name}",
-            [
-                "-m",
-                "celery",
-                "-A",
-                "worker.app",
-                "worker",
-                "--loglevel=INFO",
-                f"--concurrency={concurrency}",
-                "--pool=prefork",
-                "-n",
-                f"{name}@%h",
-                "-Q",
-                queue,
-                "--without-gossip",
-                "--without-mingle",
-            ],
+            celery_worker_args(queue, concurrency, "--pool=prefork", "-n", f"{name}@%h"),
         )
         self.workers[name] = proc
         return proc

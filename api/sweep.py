@@ -19,17 +19,17 @@ import io
 import math
 from typing import Any, Literal
 
-from fastapi import APIRouter, Depends, HTTPException, Path
+from fastapi import APIRouter, Depends, Path
 from fastapi.responses import Response
 from sqlalchemy import select
 
 from api.aggregates import thresholds
 from api.auth import read_access
 from api.dashboard import guess_si_unit
-from api.errors_http import not_found
+from api.errors_http import campaign_of_kind
 from api.schemas import ID_MAX
 from api.sweep_config import vehicle_unit
-from db.models import Campaign, Run
+from db.models import Run
 from db.session import session_scope
 from sim_core.jsonsafe import json_safe
 from worker.sweep import SWEEP_KEY, WEATHER_TARGETS, grid
@@ -139,11 +139,7 @@ def _thresholds_of(criteria: dict[str, Any] | None) -> dict[str, Any]:
 def _table(campaign_id: int) -> dict[str, Any]:
     """The sweep table of a campaign (404: none; 409: not a sweep)."""
     with session_scope() as s:
-        c = s.get(Campaign, campaign_id)
-        if c is None:
-            raise not_found("campaign", campaign_id)
-        if c.kind != "sweep":
-            raise HTTPException(409, f"campaign {campaign_id} is a {c.kind} campaign")
+        c = campaign_of_kind(s, campaign_id, "sweep")
         inputs = (c.config.get("sweep") or {}).get("inputs") or []
         vehicle = dict(c.vehicle.data) if c.vehicle is not None else None
         cols = [getattr(Run, k) for k in columns()]

@@ -28,7 +28,7 @@ from pathlib import Path
 from typing import Any
 
 from api.schemas import CampaignCreate
-from api.validation import field_error, mission_dict, unprocessable, validate_vehicle
+from api.validation import field_error, mission_dict, request_vehicle, unprocessable
 from db.models import Vehicle
 from db.settings import Settings
 from db.vehicle_files import is_file_reference, write_files
@@ -268,12 +268,7 @@ def sweep_config(
                     errors.append(field_error(["body", "sweep", "weather", k], _wind_error(k, v)))
                 else:
                     base_wind[k] = float(v)
-    vehicle_dict = dict(vehicle_row.data)
-    mission_loc = None
-    if req.mission is not None:
-        vehicle_dict["mission"] = req.mission
-        mission_loc = ["body", "mission"]
-    vehicle, _ = validate_vehicle(vehicle_dict, vehicle_row.files, mission_loc=mission_loc)
+    vehicle_dict, vehicle = request_vehicle(req, vehicle_row)
     inputs = []
     for i, entry in enumerate(entries):
         resolved, errs = _resolve_input(entry, i, vehicle_dict)

@@ -10,12 +10,16 @@ from __future__ import annotations
 import re
 import tempfile
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from fastapi import HTTPException
 
 from db.settings import REPO_ROOT
 from db.vehicle_files import VehicleFileError, collect_files, write_files
+
+if TYPE_CHECKING:  # pragma: no cover
+    from api.schemas import CampaignCreate
+    from db.models import Vehicle
 
 LIBRARY_DIRS = [REPO_ROOT / "vehicles"]
 
@@ -79,6 +83,20 @@ def validate_vehicle(  # noqa: ANN201
                 [field_error(["body", "vehicle"], f"invalid vehicle: {exc}", "vehicle_error")]
             ) from None
     return vehicle, files
+
+
+def request_vehicle(req: CampaignCreate, vehicle_row: Vehicle) -> tuple[dict[str, Any], Any]:
+    """(vehicle dict, validated sim_core Vehicle) of a campaign request: the stored vehicle
+    row's data with the request's mission block, if it has one, or a 422."""
+    vehicle_dict = dict(vehicle_row.data)
+    mission_loc = None
+    if req.mission is not None:
+        # the request's mission block is validated by the vehicle schema (finite values in
+        # range) and its errors name body.mission.<field>
+        vehicle_dict["mission"] = req.mission
+        mission_loc = ["body", "mission"]
+    vehicle, _ = validate_vehicle(vehicle_dict, vehicle_row.files, mission_loc=mission_loc)
+    return vehicle_dict, vehicle
 
 
 def check_weather(

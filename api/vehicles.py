@@ -7,7 +7,7 @@ from sqlalchemy import select
 from sqlalchemy.exc import IntegrityError
 
 from api.auth import read_access, require_token
-from api.errors_http import not_found
+from api.errors_http import get_or_404
 from api.schemas import ID_MAX, VehicleCreate, VehicleOut
 from api.validation import validate_vehicle
 from db.models import Vehicle
@@ -105,7 +105,5 @@ def list_vehicles(
 def get_vehicle(vehicle_id: int = Path(ge=1, le=ID_MAX)) -> VehicleOut:
     """One vehicle with its file content and mission block."""
     with session_scope() as s:
-        row = s.get(Vehicle, vehicle_id)
-        if row is None:
-            raise not_found("vehicle", vehicle_id)
+        row = get_or_404(s, Vehicle, vehicle_id, "vehicle")
         return vehicle_out(row, full=True)

@@ -14,7 +14,6 @@ defaults (120 s, 10 s, 30 s) scale the first two figures accordingly.
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import signal
 import sys
@@ -28,22 +27,10 @@ import httpx
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
-from api.stack import Stack, free_port  # noqa: E402
+from api.stack import Stack, fast_recovery_env, fast_vehicle_payload, free_port  # noqa: E402
 
 TOKEN = "bench-recovery-token"
-CD_CSV = "Mach,Cd\n0,0.45\n0.8,0.47\n1.0,0.60\n1.2,0.55\n2,0.45\n5,0.30\n"
 SLOW = {"max_step_s": 0.02}  # ~20-40 ms flights, so a campaign lasts long enough to interrupt
-
-
-def _vehicle_payload() -> dict:
-    data = json.loads((REPO / "vehicles" / "hpr-example.json").read_text())
-    data["aerodynamics"] = {"model": "tables", "cd_power_off": "cd.csv"}
-    motor = data["motor"]["file"]
-    return {
-        "vehicle": data,
-        "files": {"cd.csv": CD_CSV, motor: (REPO / "vehicles" / motor).read_text()},
-        "source": "bench/recovery.py",
-    }
 
 
 def _rows(db_url: str, campaign_id: int) -> list[tuple]:
@@ -77,14 +64,7 @@ def main() -> None:
     ap.add_argument("--backend", choices=("embedded", "redis-postgres"), default="embedded")
     args = ap.parse_args()
     home = Path(tempfile.mkdtemp(prefix="karman-recovery-"))
-    env = {
-        "KARMAN_HOME": str(home),
-        "KARMAN_API_TOKEN": TOKEN,
-        "KARMAN_HEARTBEAT_STALE_S": "6",
-        "KARMAN_SWEEP_INTERVAL_S": "2",
-        "KARMAN_LOST_GRACE_S": "4",
-        "KARMAN_QUEUE": f"bench-{uuid.uuid4().hex[:8]}",
-    }
+    env = fast_recovery_env(home, TOKEN, f"bench-{uuid.uuid4().hex[:8]}")
     db_url = f"sqlite:///{home / 'karman.db'}"
     drop = None
     if args.backend == "redis-postgres":
@@ -113,7 +93,7 @@ def main() -> None:
         stack.wait_ready(90)
         for name in ("w1", "w2"):
             stack.wait_worker_ready(name)
-        vid = client.post("/vehicles", json=_vehicle_payload()).json()["id"]
+        vid = client.post("/vehicles", json=fast_vehicle_payload("bench/recovery.py")).json()["id"]
         print(f"Recovery on the {args.backend} backend (heartbeat stale 6 s, sweep every 2 s)")
 
         # -- worker kill -9 -------------------------------------------------------------

@@ -30,6 +30,8 @@ from sqlalchemy import (
 from sqlalchemy.orm import DeclarativeBase, Mapped, mapped_column, relationship
 from sqlalchemy.types import TypeDecorator
 
+from sim_core.flight.result import FLOAT_SUMMARY_KEYS, TEXT_SUMMARY_KEYS
+
 # Deterministic constraint names, so Alembic batch mode can drop and re-create them on SQLite.
 NAMING = {
     "ix": "ix_%(column_0_label)s",
@@ -46,25 +48,9 @@ RUN_OUTCOMES = ("success", "failure")
 FINISHED_RUN_STATUSES = ("done", "error", "cancelled")
 
 #: Numeric summary keys stored as FLOAT columns of the same name.
-FLOAT_SUMMARY_COLUMNS = (
-    "apogee_m",
-    "apogee_msl_m",
-    "time_to_apogee_s",
-    "max_mach",
-    "max_q_pa",
-    "max_accel_mps2",
-    "rail_exit_speed_mps",
-    "min_stability_cal",
-    "burnout_time_s",
-    "burnout_altitude_m",
-    "flight_time_s",
-    "landing_east_m",
-    "landing_north_m",
-    "steady_of_ratio",
-    "max_chamber_pressure_pa",
-)
+FLOAT_SUMMARY_COLUMNS = FLOAT_SUMMARY_KEYS
 #: Text summary keys stored as string columns; ``warnings`` is a JSON list.
-TEXT_SUMMARY_COLUMNS = ("cutoff_reason", "engine_fault")
+TEXT_SUMMARY_COLUMNS = TEXT_SUMMARY_KEYS
 
 
 def utcnow() -> datetime:

@@ -47,6 +47,6 @@ def configure_numba_cache() -> None:
         return  # read-only install: numba falls back to its own default location
     os.environ["NUMBA_CACHE_DIR"] = str(target)
     if "numba" in sys.modules:
-        from numba.core import config
+        from numba.core import config  # deferred: at module level it would load numba for all
 
         config.CACHE_DIR = str(target)

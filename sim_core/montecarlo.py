@@ -18,7 +18,7 @@ from .atmosphere.environment import Environment
 from .flight.simulate import FlightOptions, FlightOptionsError, fly
 from .qualify.risk import MissionCriteria, evaluate_success
 from .qualify.sampling import RunInputs, resolve_run
-from .qualify.spec import RAIL_TILT_TARGET, Dispersion, DispersionSpec, table_3_8_spec
+from .qualify.spec import DispersionSpec, airframe_dispersions, table_3_8_spec
 from .vehicle import Vehicle, VehicleError, vehicle_from_dict
 
 
@@ -73,26 +73,7 @@ def default_spec(vehicle_dict: dict, weather: dict | None = _DEFAULT_WEATHER) ->
     if is_liquid(vehicle_dict):
         spec = table_3_8_spec(include_weather=False, rail_elevation_path=rail_path)
     else:
-        spec = DispersionSpec(
-            dispersions=(
-                Dispersion(
-                    target="aero.cd_scale", sigma=5.1, units="%", kind="relative", name="cd_scale"
-                ),
-                Dispersion(
-                    target="aero.cna_scale", sigma=5.1, units="%", kind="relative", name="cna_scale"
-                ),
-                Dispersion(target="aero.cp_shift_cal", sigma=0.5, units="cal", name="cp_shift"),
-                Dispersion(target="mass.cg_shift_m", sigma=0.5, units="in", name="cg_shift"),
-                Dispersion(
-                    target=RAIL_TILT_TARGET,
-                    distribution="rail_tilt",
-                    sigma=1.5,
-                    units="deg",
-                    name="rail_tilt",
-                    elevation_path=rail_path,
-                ),
-            )
-        )
+        spec = DispersionSpec(dispersions=tuple(airframe_dispersions(rail_path)))
     return replace(spec, weather=dict(weather) if weather is not None else None)
 
 

@@ -3,8 +3,7 @@ pressure (barrowman.py), supersonic panel methods (supersonic/), the transonic b
 full-range assembly (transonic.py), zero-lift drag (drag.py), fin–body interference
 (interference.py), geometry (geometry.py), imported tables (tables.py, rasaero.py).
 
-:func:`coefficients` gathers everything at one flight condition. The submodules are imported
-when it is first called, so importing ``sim_core.aero`` itself costs nothing.
+:func:`coefficients` gathers everything at one flight condition.
 """
 
 from __future__ import annotations
@@ -12,6 +11,11 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
+
+from ..atmosphere.us1976 import us1976
+from .crossflow import body_crossflow, ratio_at
+from .drag import drag_coefficient
+from .transonic import normal_force_parts
 
 if TYPE_CHECKING:  # pragma: no cover
     from ..vehicle.schema import Vehicle
@@ -66,8 +70,6 @@ class AeroCoefficients:
         """(C_N, x_CP [m aft of the nose tip]) at incidence α [rad], as the flight core forms
         them: CNα·sin α at ``cp_m`` plus the cross-flow term cn_crossflow·r(M_n)·sin α·|sin α|
         at ``crossflow_x_m``. At α = 0 the CP is the linear ``cp_m``."""
-        from .crossflow import ratio_at
-
         s = math.sin(alpha_rad)
         ratio = float(ratio_at(self.crossflow_ratio, self.mach * s))
         lin, cf = self.cn_alpha * s, self.cn_crossflow * ratio * s * abs(s)
@@ -93,8 +95,6 @@ def reynolds_per_metre(mach: float, altitude_m: float | None = None) -> float:
     μ = 1.458·10⁻⁶·T^1.5/(T + 110.4)."""
     if altitude_m is None:
         return SEA_LEVEL_DENSITY * SEA_LEVEL_SPEED_OF_SOUND * mach / SEA_LEVEL_VISCOSITY
-    from ..atmosphere.us1976 import us1976
-
     atm = us1976(altitude_m)
     t = float(atm.temperature_k)
     mu = 1.458e-6 * t**1.5 / (t + 110.4)
@@ -118,10 +118,6 @@ def coefficients(
     the linear (small-incidence) ones at any ``alpha_rad``; the non-linear body lift is the
     separate cross-flow term (``cn_crossflow``; :meth:`AeroCoefficients.normal_force` at α).
     """
-    from .crossflow import body_crossflow
-    from .drag import drag_coefficient
-    from .transonic import normal_force_parts
-
     del alpha_rad  # the slopes are linear; incidence enters through normal_force(α)
     m = abs(float(mach))
     re = reynolds_per_m if reynolds_per_m is not None else reynolds_per_metre(m, altitude_m)

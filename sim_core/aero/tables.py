@@ -15,11 +15,21 @@ S1 = CNα·x_cp exactly and S2 = k(S2 + 2Δx·S1 + Δx²·CNα) with k = CNα_im
 from __future__ import annotations
 
 import csv
+import hashlib
+import json
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
+
+from .. import files
+from ..atmosphere import us1976
+from ..files import TABLE_FILE_MAX_BYTES, read_bytes_bounded
+from .crossflow import body_crossflow
+from .drag import base_area_m2, base_fill, drag_breakdown
+from .rasaero import read_rasaero_csv
+from .transonic import normal_force_parts
 
 if TYPE_CHECKING:  # pragma: no cover
     from ..vehicle.schema import Vehicle
@@ -52,8 +62,6 @@ def mach_grid() -> np.ndarray:
 def read_cd_csv(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
     """Read a ``Mach,Cd`` CSV (an optional header row); returns (mach, cd) sorted by Mach.
     Regular files of at most ``TABLE_FILE_MAX_BYTES`` only (``sim_core.files``)."""
-    from .. import files
-
     path = Path(path)
     text = files.read_text_bounded(path, files.TABLE_FILE_MAX_BYTES, "drag table")
     ms: list[float] = []
@@ -84,8 +92,6 @@ def read_cd_csv(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
 
 def _reynolds_per_m(mach: np.ndarray, alt_msl: float) -> np.ndarray:
     """Reynolds number per metre ρ·V/μ at the standard atmosphere, Sutherland viscosity."""
-    from ..atmosphere import us1976
-
     atm = us1976(min(alt_msl, 999_000.0))
     t = float(atm.temperature_k)
     mu = 1.458e-6 * t**1.5 / (t + 110.4)
@@ -97,11 +103,6 @@ def _geometry_key(vehicle: Vehicle) -> str:
     dispersion multipliers (applied in flight) and any imported tables. The nozzle exit (a
     dispersed input of liquid engines) only scales the power-on base drag, applied after the
     cached build (:func:`build_tables`)."""
-    import hashlib
-    import json
-
-    from ..files import TABLE_FILE_MAX_BYTES, read_bytes_bounded
-
     aero = vehicle.aerodynamics.model_dump(exclude={"cd_scale", "cna_scale"})
     blob = {
         "components": [c.model_dump(exclude={"mass", "cg", "name"}) for c in vehicle.components],
@@ -153,8 +154,6 @@ def _with_nozzle(build: _Build, vehicle: Vehicle) -> AeroTables:
     C_D,off − C_D,base·(1 − fill), exact because the fill only scales the base term (drag.py)."""
     if build.base_cd is None:
         return build.tables
-    from .drag import base_fill
-
     fill = base_fill(build.base_area_m2, _nozzle_exit_diameter(vehicle))
     cd = build.tables.cd.copy()
     cd[1] = cd[0] - build.base_cd * (1.0 - fill)
@@ -162,10 +161,6 @@ def _with_nozzle(build: _Build, vehicle: Vehicle) -> AeroTables:
 
 
 def _build(vehicle: Vehicle) -> _Build:
-    from .crossflow import body_crossflow
-    from .drag import base_area_m2, drag_breakdown
-    from .transonic import normal_force_parts
-
     machs = mach_grid()
     aero = np.zeros((machs.size, 6))
     parts = normal_force_parts(vehicle, machs)
@@ -175,8 +170,6 @@ def _build(vehicle: Vehicle) -> _Build:
     a = vehicle.aerodynamics
     ras = None
     if a.rasaero_csv:
-        from .rasaero import read_rasaero_csv
-
         ras = read_rasaero_csv(Path(vehicle.base_dir) / a.rasaero_csv)
     x_cp = np.where(cna != 0, s1 / np.where(cna != 0, cna, 1.0), 0.0)
     if ras is not None and (a.source("cn_alpha") == "rasaero" or a.source("cp") == "rasaero"):

@@ -39,7 +39,24 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .barrowman import TRANSONIC_LIMIT_MACH, cached_per_vehicle
+from .barrowman import (
+    TRANSONIC_LIMIT_MACH,
+    cached_per_vehicle,
+    component_coefficients,
+    fin_interference_factor,
+    roll_coefficients,
+    roll_forcing,
+)
+from .geometry import body_radius, fin_planform
+from .interference import (
+    carryover_supersonic,
+    carryover_weight,
+    k_body_wing,
+    k_wing_body,
+    radius_ratio,
+    roll_factors,
+)
+from .supersonic import body_supersonic, fin_supersonic
 
 if TYPE_CHECKING:  # pragma: no cover
     from collections.abc import Callable
@@ -158,8 +175,6 @@ class NormalForceParts:
 
 def subsonic_parts(vehicle: Vehicle, mach: Array) -> NormalForceParts:
     """Barrowman's per-component slopes at their component CPs and roll (barrowman.py)."""
-    from .barrowman import component_coefficients, roll_coefficients, roll_forcing
-
     m = np.atleast_1d(np.asarray(mach, dtype=float))
     comps = component_coefficients(vehicle, m)
     cn = np.array([np.broadcast_to(c.cn_alpha, m.shape) for c in comps], dtype=float)
@@ -179,18 +194,6 @@ def subsonic_parts(vehicle: Vehicle, mach: Array) -> NormalForceParts:
 
 def supersonic_parts(vehicle: Vehicle, mach: Array) -> NormalForceParts:
     """Supersonic per-component slopes, moments and roll (module docstring); M > 1."""
-    from .barrowman import fin_interference_factor
-    from .geometry import body_radius, fin_planform
-    from .interference import (
-        carryover_supersonic,
-        carryover_weight,
-        k_body_wing,
-        k_wing_body,
-        radius_ratio,
-        roll_factors,
-    )
-    from .supersonic import body_supersonic, fin_supersonic
-
     m = np.atleast_1d(np.asarray(mach, dtype=float))
     body = body_supersonic(vehicle, m)
     cn, cnx, cnxx = body.cn_alpha.copy(), body.cn_x.copy(), body.cn_xx.copy()

@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .us1976 import tabulate_us1976
 from .wind import WindProfile
 
 # Grid: 20 m from -1 km to 120 km (where the flight spends its dense-air time), then 1 km to
@@ -45,8 +46,6 @@ _BASE_CACHE: dict[str, np.ndarray] = {}
 def _standard_columns() -> np.ndarray:
     """US76 temperature, pressure, density, speed of sound on the grid (computed once)."""
     if "us76" not in _BASE_CACHE:
-        from .us1976 import tabulate_us1976
-
         h = altitude_grid()
         h_eval = np.maximum(h, -1000.0)
         _BASE_CACHE["us76"] = tabulate_us1976(h_eval)

@@ -50,6 +50,7 @@ from numba import njit
 
 from .climatology import Climatology, LaunchWindow
 from .environment import Environment, Perturbation
+from .gram import ProfileDatabase
 from .wind import WindProfile
 
 AMPLITUDE_RANGE = (0.48, 1.44)
@@ -331,8 +332,6 @@ def draw_weather(
         return WeatherDraw(
             b.environment(0), weather_seed, float(b.local_hour[0]), b.launch_time[0], None
         )
-    from .gram import ProfileDatabase
-
     if not isinstance(source, ProfileDatabase):
         raise TypeError(
             f"weather source must be a Climatology or ProfileDatabase, got {type(source)}"

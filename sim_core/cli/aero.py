@@ -15,6 +15,14 @@ import csv
 import sys
 from pathlib import Path
 
+import numpy as np
+
+from ..aero import coefficients
+from ..aero.crossflow import body_crossflow, crossflow_factor
+from ..aero.rasaero import read_rasaero_csv
+from ..aero.tables import _nozzle_exit_diameter, read_cd_csv
+from ..vehicle import load_vehicle
+
 DEFAULT_MACH = (0.1, 0.3, 0.5, 0.7, 0.8, 0.9, 1.0, 1.1, 1.2, 1.5, 2.0, 2.5, 3.0, 4.0, 5.0, 6.0)
 COLUMNS = (
     ("mach", "Mach", "{:.3f}"),
@@ -30,21 +38,12 @@ COLUMNS = (
 
 def aero_rows(vehicle, machs: list[float], altitude_m: float | None = None) -> list[dict]:
     """One dict per Mach number with the keys of ``COLUMNS`` (and ``sources``)."""
-    import numpy as np
-
-    from ..aero import coefficients
-    from ..aero.tables import _nozzle_exit_diameter
-
     a = vehicle.aerodynamics
     ras = None
     if a.rasaero_csv:
-        from ..aero.rasaero import read_rasaero_csv
-
         ras = read_rasaero_csv(Path(vehicle.base_dir) / a.rasaero_csv)
     csv_off = csv_on = None
     if a.source("cd") == "csv":
-        from ..aero.tables import read_cd_csv
-
         csv_off = read_cd_csv(Path(vehicle.base_dir) / a.cd_power_off)
         csv_on = read_cd_csv(Path(vehicle.base_dir) / a.cd_power_on) if a.cd_power_on else None
     nozzle = _nozzle_exit_diameter(vehicle)
@@ -79,8 +78,6 @@ def aero_rows(vehicle, machs: list[float], altitude_m: float | None = None) -> l
 
 def run(args: argparse.Namespace) -> int:
     """Print the coefficient table; write it to ``--csv`` if asked."""
-    from ..vehicle import load_vehicle
-
     vehicle = load_vehicle(args.vehicle)
     machs = sorted(args.mach) if args.mach else list(DEFAULT_MACH)
     if any(m < 0 or m > 6.0 for m in machs):
@@ -91,8 +88,6 @@ def run(args: argparse.Namespace) -> int:
     sources = ", ".join(f"{k} {a.source(k)}" for k in ("cn_alpha", "cp", "cd"))
     alt = "sea level" if args.altitude is None else f"{args.altitude:g} m"
     print(f"{vehicle.name} — d_ref {vehicle.reference_diameter_m:.4f} m, {alt} ({sources})")
-    from ..aero.crossflow import body_crossflow, crossflow_factor
-
     interference = {"pitts": "Pitts K_W(B) + K_B(W)", "barrowman": "classical 1 + r/(s + r)"}
     k = "Jorgensen eta*C_dn at M sin(alpha) = 0" if a.crossflow_k is None else "file's crossflow_k"
     rises = ", rising with M sin(alpha)" if a.crossflow_k is None else ""

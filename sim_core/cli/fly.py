@@ -10,6 +10,10 @@ from __future__ import annotations
 import argparse
 import json
 
+from ..atmosphere.environment import Environment
+from ..flight.simulate import FlightOptions, fly
+from ..vehicle import load_vehicle
+
 
 def _fmt(v) -> str:
     if v is None:
@@ -49,8 +53,6 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Fly one vehicle and print its summary (or JSON); optionally write the time series."""
-    from .. import Environment, FlightOptions, fly, load_vehicle
-
     vehicle = load_vehicle(args.vehicle)
     env = Environment.standard(args.wind_speed, args.wind_from)
     result = fly(vehicle, env, FlightOptions(earth_rotation=not args.no_earth_rotation))

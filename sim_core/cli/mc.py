@@ -18,14 +18,20 @@ from pathlib import Path
 
 import numpy as np
 
+from ..montecarlo import default_spec, run_flight, spec_from
+from ..qualify.risk import Outcome, Requirement
+from ..qualify.sampling import RunInputs, feature_matrix
+from ..qualify.sensitivity import sensitivity_table
+from ..qualify.sequential import default_plan, sequential_decision
+from ..qualify.snapshot import qualification_snapshot
+from ..vehicle import load_vehicle
+
 #: Outputs whose 95 % prediction interval the terminal summary prints, in this order.
 PRINTED_INTERVALS = ("steady_of_ratio", "max_q_pa", "apogee_m", "apogee_msl_m", "max_mach")
 CHUNK = 16  # runs per task: amortises process messaging, small enough for a smooth progress bar
 
 
 def _fly_chunk(args: tuple) -> list[dict]:
-    from ..montecarlo import run_flight
-
     vehicle_dict, base_dir, spec, seed, indices = args
     return [run_flight(vehicle_dict, base_dir, spec, seed, i).to_dict() for i in indices]
 
@@ -41,10 +47,6 @@ def run_campaign(
 ) -> list[dict]:
     """Fly runs 0..``runs`` and return their outcome dicts in index order. With ``sequential``
     the campaign stops at the first wave whose SPRT decision is final."""
-    from ..montecarlo import default_spec, spec_from
-    from ..qualify.risk import Requirement
-    from ..qualify.sequential import default_plan, sequential_decision
-
     path = Path(vehicle_path)
     vehicle_dict = json.loads(path.read_text())
     spec_obj = spec_from(spec, vehicle_dict) if spec is not None else default_spec(vehicle_dict)
@@ -58,7 +60,7 @@ def run_campaign(
         mission = vehicle_dict.get("mission") or {}
         plan = default_plan(Requirement.from_mission(mission), look_every=CHUNK * workers)
     try:
-        from tqdm import tqdm
+        from tqdm import tqdm  # deferred: tqdm is optional (no progress bar without it)
     except ImportError:  # pragma: no cover
         tqdm = None
     bar = (
@@ -129,12 +131,6 @@ def write_csv(results: list[dict], path: str | Path) -> None:
 
 def report(results: list[dict], vehicle_dict: dict, sequential: bool) -> dict:
     """The qualification snapshot (run 0 excluded) plus sensitivities, as printed."""
-    from ..qualify.risk import Outcome, Requirement
-    from ..qualify.sampling import RunInputs, feature_matrix
-    from ..qualify.sensitivity import sensitivity_table
-    from ..qualify.sequential import default_plan
-    from ..qualify.snapshot import qualification_snapshot
-
     mission = vehicle_dict.get("mission") or {}
     req = Requirement.from_mission(mission)
     dispersed = [r for r in results if r["index"] > 0]
@@ -223,8 +219,6 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from .. import load_vehicle
-
     load_vehicle(args.vehicle)  # validate up front: a bad file is one clear error, not N
     if args.runs < 1:
         raise ValueError(f"--runs must be >= 1 (got {args.runs})")

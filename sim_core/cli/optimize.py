@@ -15,8 +15,12 @@ import time
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from pathlib import Path
 
+from ..optimize.bayes import BayesOptions
+from ..optimize.branch_bound import NOMINAL_OD_M, branch_and_bound
+from ..optimize.driver import METHODS
 from ..optimize.evaluate import DESIGN_SPACE, IN, evaluate_design
 from ..optimize.problem import Evaluation, best_evaluation, evaluate_safely
+from ..vehicle import load_vehicle
 
 
 def _evaluate(design: dict) -> Evaluation:
@@ -27,8 +31,6 @@ def default_options(method: str):
     """Optimiser options for the penalised rocket problem: BO models log(objective − offset),
     whose curvature jump at an active constraint a stationary Gaussian process handles better."""
     if method == "bayes":
-        from ..optimize.bayes import BayesOptions
-
         return BayesOptions(transform="log")
     return None
 
@@ -43,13 +45,11 @@ def optimize(
     history: list[Evaluation] | None = None,
 ) -> list[Evaluation]:
     """Run ``budget`` evaluations with ``workers`` in flight; returns the full history."""
-    from ..optimize.driver import METHODS
-
     proposer = METHODS[method]
     options = default_options(method)
     hist: list[Evaluation] = list(history or [])
     try:
-        from tqdm import tqdm
+        from tqdm import tqdm  # deferred: tqdm is optional (no progress bar without it)
     except ImportError:  # pragma: no cover
         tqdm = None
     bar = tqdm(total=budget, unit="eval", disable=not progress, file=sys.stderr) if tqdm else None
@@ -121,8 +121,6 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from .. import load_vehicle
-
     load_vehicle(args.vehicle)  # a bad reference file is one clear error
     t0 = time.perf_counter()
     initial = _evaluate(DESIGN_SPACE.initial)
@@ -130,8 +128,6 @@ def run(args: argparse.Namespace) -> int:
     best = best_evaluation(hist)
     rows = [("Initial", initial), ("Optimized", best)]
     if args.discrete_od and best is not None:
-        from ..optimize.branch_bound import NOMINAL_OD_M, branch_and_bound
-
         ods = tuple(NOMINAL_OD_M)
         bb = branch_and_bound(
             lambda space, hist0, budget: optimize(

@@ -90,10 +90,10 @@ def write_csv(path: Path, samples: list, first_index: int) -> None:
 
 def plot_profiles(path: Path, samples: list, title: str, max_altitude_km: float | None) -> None:
     """Fig. 3.5-style PNG: translucent east-west and north-south wind profiles vs altitude."""
-    import matplotlib
+    import matplotlib  # deferred: matplotlib is heavy and only needed for the plot
 
     matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    import matplotlib.pyplot as plt  # deferred: after use("Agg"), so no display is needed
 
     fig, axes = plt.subplots(1, 2, figsize=(10, 6), sharey=True)
     alpha = float(np.clip(8.0 / max(len(samples), 1), 0.03, 0.4))

@@ -30,6 +30,10 @@ SUMMARY_KEYS = (
     "cutoff_reason",
     "engine_fault",
 )
+#: The summary keys whose values are strings (or None); ``warnings`` is a list of strings.
+TEXT_SUMMARY_KEYS = ("cutoff_reason", "engine_fault")
+#: The summary keys whose values are numbers (or None), in :data:`SUMMARY_KEYS` order.
+FLOAT_SUMMARY_KEYS = tuple(k for k in SUMMARY_KEYS if k not in (*TEXT_SUMMARY_KEYS, "warnings"))
 
 
 @dataclass(frozen=True)

@@ -9,10 +9,11 @@ from __future__ import annotations
 
 import math
 import numbers
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from ..aero.tables import ALT_STEP_M, MACH_STEP, build_tables, mach_grid
 from ..atmosphere import environment as envmod
 from ..atmosphere.environment import Environment
 from ..atmosphere.gravity import EARTH_RADIUS_M, EARTH_RATE_RADPS, normal_gravity
@@ -161,8 +162,6 @@ class FlightOptions:
 
     def scaled_tolerance(self, factor: float) -> FlightOptions:
         """The same options with every tolerance multiplied by ``factor``."""
-        from dataclasses import replace
-
         return replace(
             self,
             rtol=self.rtol * factor,
@@ -352,8 +351,6 @@ def prepare(
 
     if env.density_scale == 0.0:
         # No air: the coefficients never matter, skip building them.
-        from ..aero.tables import ALT_STEP_M, MACH_STEP, mach_grid
-
         n = mach_grid().size
         aero = np.zeros((n, L.N_AERO))
         cd = np.zeros((2, 2, n))
@@ -361,8 +358,6 @@ def prepare(
         cross_k = cross_x = 0.0
         cross_ratio = (1.0,) * L.N_CF_MACH
     else:
-        from ..aero.tables import build_tables
-
         tabs = build_tables(vehicle)
         aero, cd = tabs.aero, tabs.cd
         mach_step, alt0, alt_step = tabs.mach_step, tabs.alt0_m, tabs.alt_step_m

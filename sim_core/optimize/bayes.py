@@ -55,7 +55,15 @@ from sklearn.gaussian_process import GaussianProcessRegressor
 from sklearn.gaussian_process.kernels import Matern
 from threadpoolctl import threadpool_limits
 
-from .problem import Design, DesignIndex, Evaluation, Space, objective_values
+from .problem import (
+    Design,
+    DesignIndex,
+    Evaluation,
+    Space,
+    if_unseen,
+    known_designs,
+    objective_values,
+)
 
 __all__ = ["BayesOptions", "propose"]
 
@@ -131,16 +139,11 @@ def _propose(
     space: Space,
     opts: BayesOptions,
 ) -> list[Design]:
-    index = DesignIndex(space)
-    for i, e in enumerate(history):
-        index.add(e.design, i)
-    for p in pending:
-        index.add(p, -1)
+    index, _ = known_designs(space, history, pending)
     if n <= 0:
         return []
     if space.dim == 0:
-        only = space.from_unit([])
-        return [] if only in index else [only]
+        return if_unseen(index, space.from_unit([]), n)
 
     out: list[Design] = []
 

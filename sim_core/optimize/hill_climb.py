@@ -38,7 +38,7 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
-from .problem import Design, DesignIndex, Evaluation, Space, objective_values, rng_for
+from .problem import Design, Evaluation, Space, if_unseen, known_designs, objective_values, rng_for
 
 __all__ = ["HillClimbOptions", "neighbours", "propose", "start_point"]
 
@@ -114,13 +114,10 @@ def propose(
     usefully speculate, and never a design that is finished, pending or repeated.
     """
     opts = options or HillClimbOptions()
-    index = DesignIndex(space)
+    index, keys = known_designs(space, history, pending)
     scores = objective_values(history)
-    keys = [index.add(e.design, i) for i, e in enumerate(history)]
-    keys += [index.add(p, -1) for p in pending]
     if space.dim == 0:
-        only = space.from_unit([])
-        return [] if only in index or n <= 0 else [only]
+        return if_unseen(index, space.from_unit([]), n)
 
     # Segment the ordered entries into climbs by their (deterministic) start points.
     entries: list[tuple[Mapping[str, float], float | None]] = [
@@ -138,8 +135,7 @@ def propose(
             members.append((design, score))
 
     if climb < 0:  # nothing of ours yet (maybe foreign warm-start points): begin climb 0
-        s0 = start_point(space, seed, 0)
-        return [] if s0 in index or n <= 0 else [s0]
+        return if_unseen(index, start_point(space, seed, 0), n)
 
     finished = [(d, s) for d, s in members if s is not None]
     if not finished:  # this climb's start point is still in flight
@@ -179,5 +175,4 @@ def propose(
     if any(s is None for _, s in members):
         return []  # some of this climb is still in flight and may yet improve on x
     # Converged: every neighbour is evaluated and none is better. Start the next climb.
-    s_next = start_point(space, seed, climb + 1)
-    return [] if s_next in index or n <= 0 else [s_next]
+    return if_unseen(index, start_point(space, seed, climb + 1), n)

@@ -144,6 +144,12 @@ def _rhs(h, v, m, thrust, mdot, cda_half, g0, radius, log_rho):  # noqa: ANN001,
 
 
 @njit(cache=True)
+def _rhs_at(h, v, m, c, kh, kv, km, T, md, cda_half, g0, radius, log_rho):  # noqa: ANN001, ANN202
+    """An RK4 stage: :func:`_rhs` at the state advanced by ``c`` times the slope (kh, kv, km)."""
+    return _rhs(h + c * kh, v + c * kv, m + c * km, T, md, cda_half, g0, radius, log_rho)
+
+
+@njit(cache=True)
 def _fly(m0, mdot, thrust, t_burn, cda_half, g0, radius, dt, log_rho):  # noqa: ANN001, ANN202
     """Fixed-step RK4: burn to exactly t_burn, then coast to the first v = 0 (apogee).
 
@@ -165,32 +171,11 @@ def _fly(m0, mdot, thrust, t_burn, cda_half, g0, radius, dt, log_rho):  # noqa: 
         T = thrust if powered else 0.0
         md = mdot if powered else 0.0
         s = hb if powered else dt
+        half = 0.5 * s
         k1h, k1v, k1m = _rhs(h, v, m, T, md, cda_half, g0, radius, log_rho)
-        k2h, k2v, k2m = _rhs(
-            h + 0.5 * s * k1h,
-            v + 0.5 * s * k1v,
-            m + 0.5 * s * k1m,
-            T,
-            md,
-            cda_half,
-            g0,
-            radius,
-            log_rho,
-        )
-        k3h, k3v, k3m = _rhs(
-            h + 0.5 * s * k2h,
-            v + 0.5 * s * k2v,
-            m + 0.5 * s * k2m,
-            T,
-            md,
-            cda_half,
-            g0,
-            radius,
-            log_rho,
-        )
-        k4h, k4v, k4m = _rhs(
-            h + s * k3h, v + s * k3v, m + s * k3m, T, md, cda_half, g0, radius, log_rho
-        )
+        k2h, k2v, k2m = _rhs_at(h, v, m, half, k1h, k1v, k1m, T, md, cda_half, g0, radius, log_rho)
+        k3h, k3v, k3m = _rhs_at(h, v, m, half, k2h, k2v, k2m, T, md, cda_half, g0, radius, log_rho)
+        k4h, k4v, k4m = _rhs_at(h, v, m, s, k3h, k3v, k3m, T, md, cda_half, g0, radius, log_rho)
         h1 = h + s / 6.0 * (k1h + 2.0 * k2h + 2.0 * k3h + k4h)
         v1 = v + s / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v)
         m1 = m + s / 6.0 * (k1m + 2.0 * k2m + 2.0 * k3m + k4m)

@@ -36,6 +36,8 @@ __all__ = [
     "best_evaluation",
     "evaluate_safely",
     "failure_value",
+    "if_unseen",
+    "known_designs",
     "objective_values",
     "rng_for",
 ]
@@ -354,6 +356,23 @@ class DesignIndex:
             return math.inf
         units = np.asarray(self._units, dtype=float) * _KEY_RESOLUTION
         return float(np.min(np.linalg.norm(units - u, axis=1)))
+
+
+def known_designs(
+    space: Space, history: Sequence[Evaluation], pending: Sequence[Mapping[str, float]]
+) -> tuple[DesignIndex, list[tuple[int, ...]]]:
+    """What a ``propose`` call starts from: an index of the finished designs (payload: their
+    position in ``history``) and the in-flight ones (payload −1), and each entry's key in that
+    order (history, then pending)."""
+    index = DesignIndex(space)
+    keys = [index.add(e.design, i) for i, e in enumerate(history)]
+    keys += [index.add(p, -1) for p in pending]
+    return index, keys
+
+
+def if_unseen(index: DesignIndex, design: Design, n: int) -> list[Design]:
+    """``[design]`` to propose, or ``[]`` when no design is wanted or ``index`` already has it."""
+    return [] if n <= 0 or design in index else [design]
 
 
 def rng_for(seed: int, *tokens: int) -> np.random.Generator:

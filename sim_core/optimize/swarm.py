@@ -29,7 +29,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .problem import Design, DesignIndex, Evaluation, Space, objective_values, rng_for
+from .problem import Design, Evaluation, Space, if_unseen, known_designs, objective_values, rng_for
 
 __all__ = ["SwarmOptions", "propose"]
 
@@ -59,16 +59,11 @@ def propose(
 ) -> list[Design]:
     """Up to ``n`` unseen designs of the first generation that is not completely finished."""
     opts = options or SwarmOptions()
-    index = DesignIndex(space)
-    for i, e in enumerate(history):
-        index.add(e.design, i)
-    for p in pending:
-        index.add(p, -1)
+    index, _ = known_designs(space, history, pending)
     if n <= 0:
         return []
     if space.dim == 0:
-        only = space.from_unit([])
-        return [] if only in index else [only]
+        return if_unseen(index, space.from_unit([]), n)
     scores = objective_values(history)
     count, dim = opts.particles, space.dim
 

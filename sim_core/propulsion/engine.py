@@ -559,6 +559,15 @@ def engine_rhs(t, y, running, p_amb, eng, lines, tanks, cea, dydt, ea, wk):
 
 
 @njit(cache=True)
+def _liquid_column(tanks, prop, mass, tmp):
+    """(mass, CG [m from the tip], Iyy, Ixx about its own CG, liquid surface [m]) of the liquid
+    column of ``mass`` [kg] of propellant ``prop`` (``tmp``: scratch, as
+    :func:`liquid_mass_properties`)."""
+    liquid_props_at(tanks, prop, mass, tmp)
+    return mass, tmp[T_CG], tmp[T_IYY], tmp[T_IXX], tmp[T_SURFACE]
+
+
+@njit(cache=True)
 def liquid_mass_properties(y, eng, tanks, out, tmp):
     """Mass [kg], CG [m from the tip], Ixx, Iyy about the CG [kg·m²] of the dry vehicle plus the
     two liquid columns, the bottle gas (at the bottle) and the ullage gas (midway between the
@@ -568,22 +577,8 @@ def liquid_mass_properties(y, eng, tanks, out, tmp):
     mx = m * eng[E_X_DRY]
     parts_m = 0.0
     # First pass: mass and first moment.
-    liquid_props_at(tanks, PROP_OX, max(y[Y_MOX], 0.0), tmp)
-    m_ox, x_ox, iyy_ox, ixx_ox, s_ox = (
-        max(y[Y_MOX], 0.0),
-        tmp[T_CG],
-        tmp[T_IYY],
-        tmp[T_IXX],
-        tmp[T_SURFACE],
-    )
-    liquid_props_at(tanks, PROP_FU, max(y[Y_MFU], 0.0), tmp)
-    m_fu, x_fu, iyy_fu, ixx_fu, s_fu = (
-        max(y[Y_MFU], 0.0),
-        tmp[T_CG],
-        tmp[T_IYY],
-        tmp[T_IXX],
-        tmp[T_SURFACE],
-    )
+    m_ox, x_ox, iyy_ox, ixx_ox, s_ox = _liquid_column(tanks, PROP_OX, max(y[Y_MOX], 0.0), tmp)
+    m_fu, x_fu, iyy_fu, ixx_fu, s_fu = _liquid_column(tanks, PROP_FU, max(y[Y_MFU], 0.0), tmp)
     m_pr = max(y[Y_MPR], 0.0)
     x_pr = eng[E_X_PR]
     m_uo = max(y[Y_MUOX], 0.0)

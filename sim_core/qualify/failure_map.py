@@ -309,102 +309,82 @@ def active_learning_pf(
     the matrices are small and extra threads only add overhead (3× slower on 2 cores).
     """
     with threadpool_limits(limits=blas_threads, user_api="blas"):
-        return _active_learning(
-            fly,
-            sample,
-            n_initial,
-            batch_size,
-            max_flights,
-            population,
-            target_cov,
-            u_stop,
-            max_population,
-            seed,
-        )
+        rng = np.random.default_rng(seed)
+        pop = np.asarray(sample(population, rng), float)
+        x_mean, x_std = pop.mean(axis=0), pop.std(axis=0)
+        x_std = np.where(x_std > 0, x_std, 1.0)
+        z_pop = (pop - x_mean) / x_std
 
+        def run(points: np.ndarray) -> np.ndarray:
+            values = np.asarray(fly(points))
+            if values.dtype == bool or values.shape != (len(points),):
+                raise ValueError(
+                    "fly must return one float limit-state value per point (g <= 0 fails)"
+                )
+            if not np.all(np.isfinite(values)):
+                raise ValueError(
+                    "fly returned non-finite limit-state values (map errors to e.g. -1)"
+                )
+            return values.astype(float)
 
-def _active_learning(
-    fly,
-    sample,
-    n_initial,
-    batch_size,
-    max_flights,
-    population,
-    target_cov,
-    u_stop,
-    max_population,
-    seed,
-) -> ActiveLearningResult:
-    rng = np.random.default_rng(seed)
-    pop = np.asarray(sample(population, rng), float)
-    x_mean, x_std = pop.mean(axis=0), pop.std(axis=0)
-    x_std = np.where(x_std > 0, x_std, 1.0)
-    z_pop = (pop - x_mean) / x_std
+        first = rng.choice(len(pop), size=n_initial, replace=False)
+        x_flown, g_flown = pop[first], run(pop[first])
+        flown_mask = np.zeros(len(pop), dtype=bool)
+        flown_mask[first] = True
+        history: list[tuple[int, float]] = []
+        converged = False
+        # U is recomputed over the whole population every `refresh` fits and before stopping; in
+        # between only on the points whose U was below 3·u_stop at the last full pass (the rest keep
+        # a sign the surrogate was sure of). Stopping always rests on a full pass.
+        refresh, gp = 5, None
+        mu, u = np.zeros(len(pop)), np.zeros(len(pop))
+        active, since_full = np.arange(len(pop)), refresh
+        while True:
+            warm = (
+                gp if gp is not None and len(history) % 4 else None
+            )  # full restarts every 4th fit
+            gp = _fit((x_flown - x_mean) / x_std, g_flown, seed, warm)
 
-    def run(points: np.ndarray) -> np.ndarray:
-        values = np.asarray(fly(points))
-        if values.dtype == bool or values.shape != (len(points),):
-            raise ValueError("fly must return one float limit-state value per point (g <= 0 fails)")
-        if not np.all(np.isfinite(values)):
-            raise ValueError("fly returned non-finite limit-state values (map errors to e.g. -1)")
-        return values.astype(float)
-
-    first = rng.choice(len(pop), size=n_initial, replace=False)
-    x_flown, g_flown = pop[first], run(pop[first])
-    flown_mask = np.zeros(len(pop), dtype=bool)
-    flown_mask[first] = True
-    history: list[tuple[int, float]] = []
-    converged = False
-    # U is recomputed over the whole population every `refresh` fits and before stopping; in
-    # between only on the points whose U was below 3·u_stop at the last full pass (the rest keep
-    # a sign the surrogate was sure of). Stopping always rests on a full pass.
-    refresh, gp = 5, None
-    mu, u = np.zeros(len(pop)), np.zeros(len(pop))
-    active, since_full = np.arange(len(pop)), refresh
-    while True:
-        warm = gp if gp is not None and len(history) % 4 else None  # full restarts every 4th fit
-        gp = _fit((x_flown - x_mean) / x_std, g_flown, seed, warm)
-
-        full = since_full >= refresh
-        _update_u(gp, z_pop, slice(None) if full else active, mu, u, flown_mask)
-        if not full and u.min() >= u_stop:
-            _update_u(gp, z_pop, slice(None), mu, u, flown_mask)
-            full = True
-        if full:
-            active, since_full = np.flatnonzero(u < 3.0 * u_stop), 0
-        since_full += 1
-        pf = float(np.mean(mu <= 0.0))
-        history.append((len(g_flown), pf))
-        if u.min() >= u_stop:
-            cov = _mc_cov(pf, len(pop))
-            if cov <= target_cov or len(pop) >= max_population:
-                converged = True
+            full = since_full >= refresh
+            _update_u(gp, z_pop, slice(None) if full else active, mu, u, flown_mask)
+            if not full and u.min() >= u_stop:
+                _update_u(gp, z_pop, slice(None), mu, u, flown_mask)
+                full = True
+            if full:
+                active, since_full = np.flatnonzero(u < 3.0 * u_stop), 0
+            since_full += 1
+            pf = float(np.mean(mu <= 0.0))
+            history.append((len(g_flown), pf))
+            if u.min() >= u_stop:
+                cov = _mc_cov(pf, len(pop))
+                if cov <= target_cov or len(pop) >= max_population:
+                    converged = True
+                    break
+                extra = _wanted_population(pf, len(pop), target_cov, max_population) - len(pop)
+                new = np.asarray(sample(extra, rng), float)
+                pop, z_pop = np.vstack([pop, new]), np.vstack([z_pop, (new - x_mean) / x_std])
+                flown_mask = np.concatenate([flown_mask, np.zeros(extra, dtype=bool)])
+                mu, u = np.concatenate([mu, np.zeros(extra)]), np.concatenate([u, np.zeros(extra)])
+                since_full = refresh  # the new points need a full pass
+                continue
+            if len(g_flown) >= max_flights:
                 break
-            extra = _wanted_population(pf, len(pop), target_cov, max_population) - len(pop)
-            new = np.asarray(sample(extra, rng), float)
-            pop, z_pop = np.vstack([pop, new]), np.vstack([z_pop, (new - x_mean) / x_std])
-            flown_mask = np.concatenate([flown_mask, np.zeros(extra, dtype=bool)])
-            mu, u = np.concatenate([mu, np.zeros(extra)]), np.concatenate([u, np.zeros(extra)])
-            since_full = refresh  # the new points need a full pass
-            continue
-        if len(g_flown) >= max_flights:
-            break
-        m = int(min(batch_size, max_flights - len(g_flown)))
-        pick = _pick_batch(u, z_pop, m, u_stop, seed)
-        x_flown = np.vstack([x_flown, pop[pick]])
-        g_flown = np.concatenate([g_flown, run(pop[pick])])
-        flown_mask[pick] = True
-    cov = _mc_cov(pf, len(pop))
-    return ActiveLearningResult(
-        pf,
-        cov,
-        len(g_flown),
-        len(pop),
-        converged,
-        x_flown,
-        g_flown,
-        tuple(history),
-        gp,
-        x_mean,
-        x_std,
-    )
+            m = int(min(batch_size, max_flights - len(g_flown)))
+            pick = _pick_batch(u, z_pop, m, u_stop, seed)
+            x_flown = np.vstack([x_flown, pop[pick]])
+            g_flown = np.concatenate([g_flown, run(pop[pick])])
+            flown_mask[pick] = True
+        cov = _mc_cov(pf, len(pop))
+        return ActiveLearningResult(
+            pf,
+            cov,
+            len(g_flown),
+            len(pop),
+            converged,
+            x_flown,
+            g_flown,
+            tuple(history),
+            gp,
+            x_mean,
+            x_std,
+        )

@@ -63,6 +63,7 @@ __all__ = [
     "TABLE_3_8_PATHS",
     "Dispersion",
     "DispersionSpec",
+    "airframe_dispersions",
     "table_3_8_spec",
 ]
 
@@ -379,6 +380,28 @@ class DispersionSpec:
         return cls(dispersions=entries, weather=weather)
 
 
+def airframe_dispersions(rail_elevation_path: str | None = None) -> list[Dispersion]:
+    """Table 3.8's vehicle-independent part: Cd and CNα ×5.1 % (relative), CP 0.5 cal, CG 0.5 in
+    and a 1.5° rail tilt in a random direction (``rail_elevation_path``: see
+    :func:`table_3_8_spec`)."""
+    return [
+        Dispersion(target="aero.cd_scale", sigma=5.1, units="%", name="cd_scale", kind="relative"),
+        Dispersion(
+            target="aero.cna_scale", sigma=5.1, units="%", name="cna_scale", kind="relative"
+        ),
+        Dispersion(target="aero.cp_shift_cal", sigma=0.5, units="cal", name="cp_shift"),
+        Dispersion(target="mass.cg_shift_m", sigma=0.5, units="in", name="cg_shift"),
+        Dispersion(
+            target=RAIL_TILT_TARGET,
+            distribution="rail_tilt",
+            sigma=1.5,
+            units="deg",
+            name="rail_tilt",
+            elevation_path=rail_elevation_path,
+        ),
+    ]
+
+
 def table_3_8_spec(
     paths: dict[str, str] | None = None,
     *,
@@ -418,18 +441,7 @@ def table_3_8_spec(
         normal(p["nozzle_efficiency"], 1.0, "%", "nozzle_efficiency"),
         normal(p["throat_diameter"], 0.001, "in", "throat_diameter"),
         normal(p["exit_diameter"], 0.001, "in", "exit_diameter"),
-        normal("aero.cd_scale", 5.1, "%", "cd_scale", kind="relative"),
-        normal("aero.cna_scale", 5.1, "%", "cna_scale", kind="relative"),
-        normal("aero.cp_shift_cal", 0.5, "cal", "cp_shift"),
-        normal("mass.cg_shift_m", 0.5, "in", "cg_shift"),
-        Dispersion(
-            target=RAIL_TILT_TARGET,
-            distribution="rail_tilt",
-            sigma=1.5,
-            units="deg",
-            name="rail_tilt",
-            elevation_path=rail_elevation_path,
-        ),
+        *airframe_dispersions(rail_elevation_path),
     ]
     if recovery_failures:
         entries.append(

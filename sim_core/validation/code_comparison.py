@@ -24,6 +24,11 @@ from pathlib import Path
 
 import numpy as np
 
+from ..aero import coefficients
+from ..aero.drag import drag_coefficient
+from ..aero.rasaero import column_key, read_export
+from ..vehicle import vehicle_from_dict
+
 __all__ = ["CodePoint", "code_comparison_rows", "compare_rasaero", "read_reference"]
 
 INCH = 0.0254
@@ -69,8 +74,6 @@ class _Reference:
 
 def read_reference(path: str | Path) -> list[_Reference]:
     """The export's linear coefficients per Mach number (module docstring), in SI."""
-    from ..aero.rasaero import column_key, read_export
-
     _, index, rows = read_export(path)
     cols = {name: index[column_key(name)] for name in _COLUMNS}
     by_mach: dict[float, dict[float, list[str]]] = {}
@@ -99,10 +102,6 @@ def compare_rasaero(
 ) -> list[CodePoint]:
     """Every Mach number of the export against the computed model of the vehicle file
     (``aerodynamics`` entries override its block, e.g. ``{"interference": "barrowman"}``)."""
-    from ..aero import coefficients
-    from ..aero.drag import drag_coefficient
-    from ..vehicle import vehicle_from_dict
-
     vehicle_path = Path(vehicle_path)
     raw = json.loads(vehicle_path.read_text())
     raw["aerodynamics"] = {"model": "computed", **(aerodynamics or {})}

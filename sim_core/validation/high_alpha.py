@@ -17,6 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..aero import coefficients
 from .wind_tunnel import _vehicle
 
 __all__ = ["HighAlphaPoint", "compare_high_alpha", "high_alpha_rows"]
@@ -45,8 +46,6 @@ def compare_high_alpha(
     """Every measured point against the model's C_N at the same Mach number and incidence;
     ``aerodynamics`` entries override the vehicle files' aerodynamics block (for example
     ``{"crossflow_k": 1.1}`` for Galejs's fixed factor)."""
-    from ..aero import coefficients
-
     path = Path(data_path)
     data = json.loads(path.read_text())
     out = []

@@ -21,6 +21,10 @@ from pathlib import Path
 
 import numpy as np
 
+from ..aero import coefficients
+from ..vehicle import vehicle_from_dict
+from . import data_path
+
 __all__ = [
     "BodyPoint",
     "FinIncrement",
@@ -91,8 +95,6 @@ def model_curve(
     """The model's CNα [1/rad] and CP [% of length] of one configuration on any Mach grid, reduced
     like :func:`compare_wind_tunnel` over the α points ``alpha_deg`` (the tunnel's span): the
     continuous curve between the tunnel's Mach numbers, transonic bridge included."""
-    from ..aero import coefficients
-
     path = Path(data_path)
     conf = json.loads(path.read_text())["configurations"][configuration]
     vehicle = _vehicle(path, conf, aerodynamics)
@@ -107,8 +109,6 @@ def compare_wind_tunnel(
 ) -> list[WindTunnelPoint]:
     """Every (configuration, Mach) of the data set against the model; ``aerodynamics`` entries
     override the vehicle files' ``aerodynamics`` block (e.g. ``{"interference": "barrowman"}``)."""
-    from ..aero import coefficients
-
     path = Path(data_path)
     data = json.loads(path.read_text())
     out: list[WindTunnelPoint] = []
@@ -162,8 +162,6 @@ class FinIncrement:
 def _vehicle(path: Path, conf: dict, aerodynamics: dict | None, fins: bool = True):  # noqa: ANN202
     """A configuration's vehicle (``aerodynamics`` entries override its block), or the same
     without its fin sets."""
-    from ..vehicle import vehicle_from_dict
-
     raw = json.loads((path.parent / conf["vehicle"]).read_text())
     raw["aerodynamics"] = {**raw.get("aerodynamics", {}), **(aerodynamics or {})}
     if not fins:
@@ -176,8 +174,6 @@ def compare_fins_off(data_path: str | Path, aerodynamics: dict | None = None) ->
     tunnel against model, each slope fitted at the tunnel's own α points (as
     :func:`compare_wind_tunnel`). It tells whether a CNα error lies in the body or in the fins and
     their interference."""
-    from ..aero import coefficients
-
     path = Path(data_path)
     data = json.loads(path.read_text())
     out: list[FinIncrement] = []
@@ -256,9 +252,6 @@ def aero_only_vehicle(
     """A vehicle for an aerodynamic comparison: ``components`` (SI) ending at ``length_m`` [m],
     with the placeholder motor, masses and rail the vehicle schema asks for. None of them enters
     the aerodynamic coefficients."""
-    from ..vehicle import vehicle_from_dict
-    from . import data_path
-
     motor = data_path("motors/Cesaroni_M1670.eng")
     raw = {
         "name": name,
@@ -323,8 +316,6 @@ def compare_roll_damping(
 ) -> list[RollDampingPoint]:
     """The Basic Finner's C_lp (``data_path("wind_tunnel/basic_finner_roll.json")``): Barrowman's
     printed theory value and the wind-tunnel points against the model."""
-    from ..aero import coefficients
-
     data = json.loads(Path(data_path).read_text())
     vehicle = _finner_vehicle(data["geometry_calibers"], aerodynamics)
     out = []
@@ -405,8 +396,6 @@ def _flared_cone_vehicle(g: dict, aerodynamics: dict | None):  # noqa: ANN202
 def compare_flared_cone(data_path: str | Path, aerodynamics: dict | None = None) -> list[BodyPoint]:
     """TN D-4865's flared cone (``data_path("wind_tunnel/tn_d_4865_flared_cone.json")``) against
     the model at every Mach number, over the tunnel's α points up to 8° (the linear range)."""
-    from ..aero import coefficients
-
     data = json.loads(Path(data_path).read_text())
     g = data["geometry_base_diameters"]
     vehicle = _flared_cone_vehicle(g, aerodynamics)
@@ -456,8 +445,6 @@ def compare_tn3527(data_path: str | Path) -> list[ShockExpansionPoint]:
     cylinders of nose fineness 3, 5 and 7 with 0–10 diameters of cylinder, Mach 3.00–6.28)
     against the model's linear CNα and CP (the measurement is the α = 0 intercept, so no body
     lift enters). Each body is built once, its coefficients read at all four Mach numbers."""
-    from ..aero import coefficients
-
     data = json.loads(Path(data_path).read_text())
     errors = {float(k): tuple(v) for k, v in data["experiment_max_error"].items()}
     d = 0.1  # any diameter: the coefficients are per base area and the CP in calibers

@@ -7,7 +7,6 @@ rewrite the plugin's assertions: a module imported before it is registered canno
 
 from __future__ import annotations
 
-import copy
 import glob
 import json
 import os
@@ -35,17 +34,11 @@ PG_ADMIN = "postgresql+psycopg://postgres@127.0.0.1:5432/postgres"
 SHARED_REDIS = "redis://127.0.0.1:6379/13"
 
 
-CD_CSV = "Mach,Cd\n0,0.45\n0.8,0.47\n1.0,0.60\n1.2,0.55\n2,0.45\n5,0.30\n"
-
-
 def fast_vehicle_payload(**overrides: Any) -> dict[str, Any]:
     """``POST /vehicles`` body: hpr-example with a tabulated drag curve (a few ms per flight)."""
-    data = json.loads((REPO / "vehicles" / "hpr-example.json").read_text())
-    data["aerodynamics"] = {"model": "tables", "cd_power_off": "cd.csv"}
-    data.update(copy.deepcopy(overrides))
-    motor = data["motor"]["file"]
-    files = {"cd.csv": CD_CSV, motor: (REPO / "vehicles" / motor).read_text()}
-    return {"vehicle": data, "files": files, "source": "integration tests"}
+    from api.stack import fast_vehicle_payload as payload
+
+    return payload("integration tests", **overrides)
 
 
 class Service:
@@ -129,15 +122,10 @@ class Service:
 
 
 def stack_env(home: Path, numba_env: dict[str, str], **extra: str) -> dict[str, str]:
-    env = {
-        "KARMAN_HOME": str(home),
-        "KARMAN_API_TOKEN": TOKEN,
-        "KARMAN_HEARTBEAT_STALE_S": "6",
-        "KARMAN_SWEEP_INTERVAL_S": "2",
-        "KARMAN_LOST_GRACE_S": "4",
-        "KARMAN_QUEUE": f"it-{uuid.uuid4().hex[:8]}",
-        **numba_env,
-    }
+    from api.stack import fast_recovery_env
+
+    env = fast_recovery_env(home, TOKEN, f"it-{uuid.uuid4().hex[:8]}")
+    env.update(numba_env)
     env.update(extra)
     return env
 

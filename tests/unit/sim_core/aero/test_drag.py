@@ -3,7 +3,6 @@ a comparable vehicle's published drag curve (RocketPy's Calisto)."""
 
 import csv
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -19,11 +18,12 @@ from sim_core.aero.drag import (
     stagnation_pressure_coefficient,
     turbulent_cf,
 )
+from sim_core.validation import data_path
 from sim_core.validation.wind_tunnel import aero_only_vehicle
 from sim_core.vehicle import load_vehicle
 
 IN = 0.0254
-CALISTO = Path("/work/shared/data/rocketpy-examples/rockets/calisto/powerOffDragCurve.csv")
+CALISTO = data_path("rasaero/calisto-rocketpy-power-off-drag.csv")
 
 
 def _sea_level_re(mach):
@@ -244,7 +244,6 @@ def _calisto():
     return np.array(rows).T
 
 
-@pytest.mark.skipif(not CALISTO.exists(), reason="RocketPy example data not present")
 def test_hpr_drag_curve_has_the_shape_of_calisto_published_curve(hpr):
     mach_c, cd_c = _calisto()
     mach = np.linspace(0.1, 2.0, 191)
