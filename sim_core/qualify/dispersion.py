@@ -25,6 +25,8 @@ from dataclasses import asdict, dataclass
 import numpy as np
 from scipy import stats
 
+from .risk import probability
+
 __all__ = [
     "Ellipse",
     "ToleranceBound",
@@ -51,8 +53,10 @@ def _finite(samples: Sequence[float] | np.ndarray) -> np.ndarray:
 def prediction_interval(samples: Sequence[float], level: float = 0.95) -> tuple[float, float]:
     """t-based interval holding one future run with probability ``level`` (normal model).
 
-    NaN entries (errored runs) are dropped; needs at least 2 finite values (else NaNs).
+    NaN entries (errored runs) are dropped; needs at least 2 finite values (else NaNs). ``level``
+    must lie in (0, 1): anything else raises ``ValueError`` (the t quantile would be NaN).
     """
+    level = probability("level", level, open_interval=True)
     x = _finite(samples)
     n = x.size
     if n < 2:

@@ -85,10 +85,35 @@ def _in_range(where: str, value: Any, low: float, high: float, open_low: bool = 
 
 
 # --------------------------------------------------------------------------- binomial statistics
+def count(name: str, value: object) -> int:
+    """``value`` as a count (an integer ≥ 0: Python or numpy int, or an integral float), else a
+    ``ValueError`` naming ``name``: 2.5 failures is not a number of flights to round."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise ValueError(f"{name} must be a whole number >= 0 (got {value!r})")
+    if not (math.isfinite(value) and float(value).is_integer() and value >= 0):
+        raise ValueError(f"{name} must be a whole number >= 0 (got {value!r})")
+    return int(value)
+
+
+def probability(name: str, value: object, *, open_interval: bool = False) -> float:
+    """``value`` as a probability in [0, 1] (in (0, 1) with ``open_interval``), else a
+    ``ValueError`` naming ``name`` (NaN, ±Inf and non-numbers included)."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(value):
+        raise ValueError(f"{name} must be a finite probability (got {value!r})")
+    inside = 0.0 < value < 1.0 if open_interval else 0.0 <= value <= 1.0
+    if not inside:
+        bounds = "(0, 1)" if open_interval else "[0, 1]"
+        raise ValueError(f"{name} must lie in {bounds} (got {value!r})")
+    return float(value)
+
+
 def consumer_risk(failures: int, runs: int, p_design: float) -> float:
-    """β = P(K ≤ failures | runs, p_design), K binomial (thesis Eq. 3.184; Hanson & Beard 2010)."""
-    if runs < 0 or not failures >= 0:
-        raise ValueError("need runs >= 0 and failures >= 0")
+    """β = P(K ≤ failures | runs, p_design), K binomial (thesis Eq. 3.184; Hanson & Beard 2010).
+
+    ``failures`` and ``runs`` are counts and ``p_design`` a probability in [0, 1]; anything else
+    raises ``ValueError`` (scipy would answer NaN, or floor a fractional count)."""
+    failures, runs = count("failures", failures), count("runs", runs)
+    p_design = probability("p_design", p_design)
     if failures > runs:
         raise ValueError(f"failures ({failures}) cannot exceed runs ({runs})")
     return float(stats.binom.cdf(failures, runs, p_design))
@@ -102,9 +127,10 @@ def required_runs(reliability: float, confidence: float, failures_allowed: int =
     1705 / 2880 / 3941 runs for 0 / 1 / 2 failures). β decreases strictly with N, so an exponential
     bracket and integer bisection find the exact minimum.
     """
-    if not 0 < reliability < 1 or not 0 < confidence < 1 or failures_allowed < 0:
-        raise ValueError("need 0 < reliability < 1, 0 < confidence < 1, failures_allowed >= 0")
-    p, k, target = 1.0 - reliability, int(failures_allowed), 1.0 - confidence
+    reliability = probability("reliability", reliability, open_interval=True)
+    confidence = probability("confidence", confidence, open_interval=True)
+    k = count("failures_allowed", failures_allowed)
+    p, target = 1.0 - reliability, 1.0 - confidence
 
     def ok(n: int) -> bool:
         return stats.binom.cdf(k, n, p) <= target
@@ -123,9 +149,13 @@ def clopper_pearson(failures: int, runs: int, confidence: float = 0.95) -> tuple
 
     From ``scipy.stats.binomtest(...).proportion_ci(method="exact")``; (0, 1) when runs == 0.
     """
+    failures, runs = count("failures", failures), count("runs", runs)
+    confidence = probability("confidence", confidence, open_interval=True)
+    if failures > runs:
+        raise ValueError(f"failures ({failures}) cannot exceed runs ({runs})")
     if runs == 0:
         return 0.0, 1.0
-    ci = stats.binomtest(int(failures), int(runs)).proportion_ci(confidence, method="exact")
+    ci = stats.binomtest(failures, runs).proportion_ci(confidence, method="exact")
     return float(ci.low), float(ci.high)
 
 
