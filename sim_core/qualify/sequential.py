@@ -29,7 +29,7 @@ from dataclasses import asdict, dataclass, replace
 import numpy as np
 from scipy import stats
 
-from sim_core.qualify.risk import Requirement
+from sim_core.qualify.risk import Requirement, clopper_pearson
 
 __all__ = [
     "OperatingCharacteristic",
@@ -205,6 +205,30 @@ def sequential_decision(
     else:
         status = "continue"
     return SequentialDecision(status, runs, failures, llr, a, r, truncated)
+
+
+def indifference_note(
+    runs: int, failures: int, plan: SequentialPlan, confidence: float = 0.95
+) -> str | None:
+    """A warning when the true failure probability may lie inside the test's indifference region
+    (``p_good``, ``p_design``), or ``None``.
+
+    Wald's SPRT controls its error rates only at the region's ends: a design failing at a rate
+    between them is qualified with any probability between 1 − producer risk and the consumer
+    risk (the thesis design, p ≈ 3.9 % in (2.5 %, 5 %), is qualified about 38 % of the time).
+    The region counts as possible when the two-sided Clopper–Pearson interval of the observed
+    rate at ``confidence`` overlaps it."""
+    if runs == 0:
+        return None
+    low, high = clopper_pearson(failures, runs, confidence)
+    if high <= plan.p_good or low >= plan.p_design:
+        return None
+    return (
+        f"the failure rate ({100 * failures / runs:.2f} %, {100 * confidence:.0f} % interval "
+        f"{100 * low:.2f}–{100 * high:.2f} %) may lie inside the test's indifference region "
+        f"({100 * plan.p_good:.2f} %, {100 * plan.p_design:.2f} %), where neither verdict's error "
+        "rate is controlled: a design failing there is qualified or rejected by chance"
+    )
 
 
 def sprt_boundaries(plan: SequentialPlan | None = None, runs: np.ndarray | None = None) -> dict:

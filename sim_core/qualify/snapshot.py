@@ -28,7 +28,7 @@ import numpy as np
 from sim_core.jsonsafe import json_safe
 from sim_core.qualify.dispersion import ellipse_coverage, landing_ellipses, prediction_interval
 from sim_core.qualify.risk import Outcome, Requirement, verdict
-from sim_core.qualify.sequential import SequentialPlan, sequential_decision
+from sim_core.qualify.sequential import SequentialPlan, indifference_note, sequential_decision
 
 __all__ = ["INTERVAL_KEYS", "LEVEL", "qualification_snapshot", "verdict_history"]
 
@@ -143,6 +143,10 @@ def qualification_snapshot(
         v = _verdict_dict(failures, n, req, None)
         decision = sequential_decision(n, failures, plan).to_dict()
         v["status"] = "undecided" if decision["status"] == "continue" else decision["status"]
+        note = indifference_note(n, failures, plan)
+        decision["indifference"] = note
+        if note and decision["status"] != "continue":
+            v["reason"] = f"{v.get('reason') or decision['status']}; but {note}"
     reasons = Counter(r for o in outs if not o.success for r in o.reasons)
     columns = _columns(summaries)
     intervals = {k: iv for k, x in columns.items() if (iv := _interval(x)) is not None}

@@ -11,6 +11,7 @@ import pytest
 
 from sim_core.qualify.dispersion import prediction_interval
 from sim_core.qualify.risk import clopper_pearson, consumer_risk, required_runs
+from sim_core.qualify.sequential import SequentialPlan, indifference_note
 
 
 @pytest.mark.parametrize("p", [-0.1, 1.5, math.nan, math.inf, "0.05", True])
@@ -63,3 +64,16 @@ def test_clopper_pearson_refuses_more_failures_than_runs_and_fractional_counts()
         clopper_pearson(5, 4)
     with pytest.raises(ValueError, match="failures"):
         clopper_pearson(0.5, 4)
+
+
+def test_a_sequential_verdict_says_when_the_rate_may_lie_in_the_indifference_region() -> None:
+    """The thesis design fails about 3.9 % of the time, inside the default plan's indifference
+    region (2.5 %, 5 %): 16 failures in 400 runs (4 %, Clopper–Pearson 2.3–6.4 %) overlaps it,
+    so the verdict says so; 0 in 400 (upper bound 0.92 %) and 60 in 400 (lower bound 11.6 %) do
+    not."""
+    plan = SequentialPlan()
+    note = indifference_note(400, 16, plan)
+    assert note is not None and "indifference region (2.50 %, 5.00 %)" in note
+    assert indifference_note(400, 0, plan) is None
+    assert indifference_note(400, 60, plan) is None
+    assert indifference_note(0, 0, plan) is None
