@@ -15,9 +15,10 @@ from dataclasses import dataclass, field, replace
 from typing import Any
 
 from .atmosphere.environment import Environment
+from .atmosphere.weather_source import nearest_site, weather_environment
 from .flight.simulate import FlightOptions, FlightOptionsError, fly
 from .qualify.risk import MissionCriteria, evaluate_success
-from .qualify.sampling import RunInputs, resolve_run
+from .qualify.sampling import RunInputs, apply_inputs, resolve_run
 from .qualify.spec import DispersionSpec, airframe_dispersions, table_3_8_spec
 from .vehicle import Vehicle, VehicleError, vehicle_from_dict
 
@@ -63,8 +64,6 @@ def default_spec(vehicle_dict: dict, weather: dict | None = _DEFAULT_WEATHER) ->
     site climatology nearest the launch site — left out when no shipped site lies within 100 km;
     ``None`` switches weather off)."""
     if weather is _DEFAULT_WEATHER:
-        from .atmosphere.weather_source import nearest_site
-
         site = vehicle_dict.get("site") or {}
         lat, lon = site.get("latitude_deg"), site.get("longitude_deg")
         has_site = isinstance(lat, int | float) and isinstance(lon, int | float)
@@ -131,7 +130,6 @@ def run_environment(
         return Environment()
     if "wind_speed_mps" in w:
         return Environment.standard(float(w["wind_speed_mps"]), float(w.get("wind_from_deg", 0)))
-    from .atmosphere.weather_source import weather_environment
 
     return weather_environment(w, vehicle, campaign_seed, inputs.index, confine_files=confine_files)
 
@@ -173,7 +171,6 @@ def run_flight(
         return RunOutcome(
             run_index, {}, None, f"bad dispersion input: {exc}", str(exc), False, ("sim_error",)
         )
-    from .qualify.sampling import apply_inputs
 
     try:
         dispersed = apply_inputs(vehicle_dict, run_in)

@@ -63,6 +63,8 @@ from numpy.typing import ArrayLike, NDArray
 
 from .barrowman import cached_per_vehicle, nose_outline
 from .geometry import body_radius, fin_planform, nose_radius, shell_properties
+from .supersonic import body_supersonic, fin_supersonic
+from .transonic import M_HI, M_LO, band_ends, blend
 
 if TYPE_CHECKING:  # pragma: no cover
     from ..vehicle.schema import Vehicle
@@ -323,7 +325,6 @@ def _fin_edges(g: _Geometry, m: Array, cb: Array, cp0: Array) -> tuple[Array, Ar
 def _pressure_sup(vehicle: Vehicle, g: _Geometry, m: Array) -> Array:
     """Supersonic pressure terms: shock-expansion nose and transitions, Busemann fin thickness
     drag, blunt edges and base by the laws of the module docstring."""
-    from .supersonic import body_supersonic, fin_supersonic
 
     cb = base_drag_coefficient(m)
     cp0 = stagnation_pressure_coefficient(m)
@@ -345,7 +346,6 @@ def _pressure_sup(vehicle: Vehicle, g: _Geometry, m: Array) -> Array:
 
 
 def _pressure_ends(vehicle: Vehicle):
-    from .transonic import band_ends
 
     g = cached_per_vehicle(vehicle, "drag", _geometry)
     return band_ends(lambda mm: _pressure_sub(g, mm), lambda mm: _pressure_sup(vehicle, g, mm))
@@ -355,7 +355,6 @@ def pressure_drag_terms(vehicle: Vehicle, mach: ArrayLike) -> Array:
     """The Mach-dependent pressure-drag terms on A_ref (rows in the order nose_pressure,
     transitions, fin_leading_edge, fin_trailing_edge, fin_wave, base — the base term without a
     nozzle's fill), over Mach 0–6 with the C¹ transonic bridge (transonic.py)."""
-    from .transonic import M_HI, M_LO, blend
 
     m = np.atleast_1d(np.abs(np.asarray(mach, dtype=float)))
     g = cached_per_vehicle(vehicle, "drag", _geometry)

@@ -25,6 +25,8 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
+from .. import files
+
 __all__ = [
     "HEADER",
     "RasaeroTable",
@@ -78,7 +80,6 @@ class RasaeroTable:
 def read_export(path: str | Path) -> tuple[list[str], dict[str, int], list[list[str]]]:
     """(header, column index by :func:`column_key`, data rows) of an Aero Plots CSV, blank rows
     dropped; ``ValueError`` when it cannot be read or holds no data row."""
-    from .. import files  # regular files of bounded size only
 
     path = Path(path)
     text = files.read_text_bounded(

@@ -29,6 +29,10 @@ from dataclasses import dataclass, field, replace
 
 from scipy.optimize import brentq
 
+from ..aero import coefficients
+from ..flight.mass import burnout_mass_properties, liftoff_mass_properties
+from ..vehicle import vehicle_from_dict
+
 IN = 0.0254
 PSI = 6894.757293168
 
@@ -315,9 +319,6 @@ def _solve_span(vehicle_for, od_m: float, target: float) -> float:
     The high-Mach burnout point is the binding one for long liquid vehicles, so the span is
     solved on it alone first (one coefficient evaluation per trial) and the other points are
     checked afterwards; only if one of them binds is the solve repeated on all of them."""
-    from ..aero import coefficients
-    from ..flight.mass import burnout_mass_properties, liftoff_mass_properties
-    from ..vehicle import vehicle_from_dict
 
     def margin(span: float, points) -> float:
         v = vehicle_from_dict(vehicle_for(span), base_dir=".")

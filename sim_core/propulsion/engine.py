@@ -41,6 +41,7 @@ from ..flight.layout import (
     Y_TUOX,
 )
 from .cea import PROP_CSTAR, PROP_GAMMA, PROP_R, PROP_T, _bilinear, _cell, cea_table
+from .engine_file import GASES
 from .feed import (
     LINE_INJ_COEF,
     LINE_MINOR_COEF,
@@ -209,7 +210,6 @@ def loaded_masses(engine) -> tuple[float, float]:
 
 def pressurant_gas(engine) -> tuple[float, float]:
     """(R [J/(kg·K)], γ) of the pressurant gas."""
-    from .engine_file import GASES
 
     return GASES[engine.pressurant.gas]
 

@@ -43,7 +43,7 @@ from sim_core.qualify.failure_map import (
     _u_bounded,
     _wanted_population,
 )
-from sim_core.qualify.risk import Requirement
+from sim_core.qualify.risk import Requirement, clopper_pearson
 
 __all__ = [
     "POPULATION_TAG",
@@ -290,7 +290,6 @@ def al_verdict(est: Estimate, requirement: Requirement | None = None) -> dict[st
     the requirement), ``not_qualified`` when pf_lower > p_design, otherwise — or when the
     surrogate did not converge within the flight budget — ``undecided``.
     """
-    from sim_core.qualify.risk import clopper_pearson
 
     req = requirement or Requirement()
     conf = 1.0 - req.consumer_risk

@@ -54,6 +54,7 @@ from typing import Any
 import numpy as np
 from scipy import stats
 
+from sim_core.atmosphere.weather_source import check_weather_options
 from sim_core.qualify import units as u
 
 __all__ = [
@@ -335,7 +336,6 @@ class DispersionSpec:
             raise ValueError(f"dispersion spec: at most {MAX_DISPERSIONS} dispersions")
         if self.weather is not None:
             # WeatherOptionError (a ValueError naming the option) passes through unchanged
-            from sim_core.atmosphere.weather_source import check_weather_options
 
             check_weather_options(self.weather)
         targets = [d.target for d in self.dispersions]

@@ -62,6 +62,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike
 
+from ..barrowman import cached_per_vehicle
 from ..geometry import nose_radius
 from .cone import cone_table
 from .gas import _G1, GAMMA, Array, _bend, inverse_prandtl_meyer_rad, prandtl_meyer_rad
@@ -206,7 +207,6 @@ def _boattail_loading(
 def body_supersonic(vehicle: Vehicle, mach: ArrayLike) -> BodySupersonic:
     """Per-vehicle memoised :func:`_body_supersonic` (the drag and normal-force tables ask for the
     same Mach numbers)."""
-    from ..barrowman import cached_per_vehicle
 
     m = np.atleast_1d(np.asarray(mach, dtype=float))
     key = f"supersonic-body-{hashlib.sha1(m.tobytes()).hexdigest()}"
@@ -225,7 +225,6 @@ def _body_supersonic(vehicle: Vehicle, mach: Array) -> BodySupersonic:
     tab = cone_table()
     d_ref = vehicle.reference_diameter_m
     a_ref = math.pi * d_ref * d_ref / 4.0
-    from ..barrowman import cached_per_vehicle
 
     x, r, comp = cached_per_vehicle(vehicle, "supersonic-outline", body_outline)
     n_comp = len(vehicle.components)
