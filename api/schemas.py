@@ -285,8 +285,6 @@ def flight_option_errors(raw: dict[str, Any]) -> list[tuple[str, str]]:
             errors.append((key, "must be a finite number"))
     reported = {name for name, _ in errors}
     opts = {k: v for k, v in raw.items() if k in names and k not in reported}
-    if opts.get("parachutes") is not None:
-        opts["parachutes"] = tuple(opts["parachutes"])
     try:
         FlightOptions(**opts)
     except FlightOptionsError as exc:

@@ -4,7 +4,6 @@ written to, the frozen dispersion spec and the flight options."""
 
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass
 from typing import Any
 
@@ -40,10 +39,8 @@ def flight_options(config: dict[str, Any]):  # noqa: ANN201 — sim_core type, i
     """``FlightOptions`` with the campaign flight_options overrides (validated at creation)."""
     from sim_core import FlightOptions
 
-    overrides = dict(config.get("flight_options") or {})
-    if "parachutes" in overrides and overrides["parachutes"] is not None:
-        overrides["parachutes"] = tuple(overrides["parachutes"])
-    return dataclasses.replace(FlightOptions(), **overrides)
+    # FlightOptions checks the values and turns a parachutes list into a tuple itself.
+    return FlightOptions(**(config.get("flight_options") or {}))
 
 
 _CACHE: dict[int, CampaignContext] = {}
